@@ -1,0 +1,40 @@
+# The front door: `make demo` and `make test` install what is missing, build and run.
+BUILD ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+SIMSLAM := $(BUILD)/bin/simslam
+DEMO_OUT ?= demo_out
+
+.PHONY: all deps configure build demo test bench format sanitize clean
+
+all: build
+
+deps:
+	@tools/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_FLAGS) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j$(JOBS)
+
+# The main job on the embedded default scene; each pipeline stage extends it.
+demo: build
+	@tools/demo.sh $(SIMSLAM) $(DEMO_OUT)
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -LE bench
+
+bench: build
+	@tools/bench.sh $(BUILD)
+
+# Debug build with ASan+UBSan in its own folder, then the tests under it.
+sanitize:
+	@$(MAKE) test BUILD=build-asan BUILD_TYPE=Debug CMAKE_FLAGS="-DSIMSLAM_SANITIZE=ON -DSIMSLAM_BUILD_BENCH=OFF"
+
+format:
+	@git ls-files '*.cc' '*.h' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD) build-asan $(DEMO_OUT)

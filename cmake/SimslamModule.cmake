@@ -1,0 +1,20 @@
+# Shared compile settings (warnings, sanitizers) and the one-call module definition.
+add_library(simslam_warnings INTERFACE)
+target_compile_options(simslam_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+if(SIMSLAM_WERROR)
+  target_compile_options(simslam_warnings INTERFACE -Werror)
+endif()
+if(SIMSLAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# simslam_module(NAME DEPS...): library simslam_NAME from NAME/src/*.cc with
+# public headers in NAME/include. Sources are globbed so a new file needs no
+# CMake edit; CONFIGURE_DEPENDS re-globs on every build.
+function(simslam_module name)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+  add_library(simslam_${name} STATIC ${srcs})
+  target_include_directories(simslam_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(simslam_${name} PUBLIC ${ARGN} PRIVATE simslam_warnings)
+endfunction()

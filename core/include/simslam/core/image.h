@@ -1,0 +1,48 @@
+// Image containers (8-bit RGB, float depth, 16-bit ids) and PNG/EXR I/O
+// through OpenImageIO.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace simslam {
+
+// Interleaved, row-major image with `channels` values per pixel.
+template <typename T>
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 1;
+  std::vector<T> data;
+
+  Image() = default;
+  Image(int w, int h, int c, T fill = T{}) : width(w), height(h), channels(c), data(static_cast<size_t>(w) * h * c, fill) {}
+  bool empty() const { return data.empty(); }
+  T& at(int x, int y, int c = 0) { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
+  const T& at(int x, int y, int c = 0) const { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
+  bool operator==(const Image& other) const = default;
+};
+
+using ImageRgb8 = Image<uint8_t>;   // 3 channels, sRGB
+using ImageU16 = Image<uint16_t>;   // 1 channel: TUM depth (x5000) or instance ids
+using ImageF32 = Image<float>;      // 1 channel depth/range in metres, or 3-channel normals
+
+// Writers pick the format from the extension (.png, .exr, .pgm, ...) and write
+// atomically (temporary file, then rename). Throw InputError on failure.
+void WriteImage(const std::string& path, const ImageRgb8& image);
+void WriteImage(const std::string& path, const ImageU16& image);
+void WriteImage(const std::string& path, const ImageF32& image);  // EXR: float32
+
+// Readers check channel count and bit depth against what the caller expects
+// and throw InputError naming the file on mismatch or corruption.
+ImageRgb8 ReadImageRgb8(const std::string& path);   // grey and RGBA converted to RGB
+ImageU16 ReadImageU16(const std::string& path);     // single-channel 16-bit
+ImageF32 ReadImageF32(const std::string& path, int channels = 1);
+
+// TUM depth encoding: metres <-> uint16 at `scale` units per metre (5000),
+// 0 = no measurement; values beyond 65535/scale clip to 0 (no measurement).
+ImageU16 EncodeDepth(const ImageF32& depth_m, double scale = 5000.0);
+ImageF32 DecodeDepth(const ImageU16& depth, double scale = 5000.0);
+
+}  // namespace simslam

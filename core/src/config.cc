@@ -1,0 +1,173 @@
+// Location-aware YAML config access (see config.h).
+#include "simslam/core/config.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "simslam/core/error.h"
+
+namespace simslam {
+namespace {
+
+size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string Join(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+template <typename T>
+T Convert(const YAML::Node& node, const ConfigNode& where, const char* expected) {
+  if (!node || node.IsNull()) where.Fail(std::string("missing value, expected ") + expected);
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    std::string got = node.IsScalar() ? "'" + node.Scalar() + "'" : (node.IsMap() ? "a map" : "a list");
+    where.Fail(std::string("expected ") + expected + ", got " + got);
+  }
+}
+
+}  // namespace
+
+ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path, int line)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)), line_(line) {
+  if (node_ && node_.Mark().line >= 0) line_ = node_.Mark().line + 1;
+}
+
+ConfigNode ConfigNode::LoadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw InputError(path + ": cannot open config file (" +
+                     (std::filesystem::exists(path) ? "not readable" : "no such file") + ")");
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return LoadString(buffer.str(), path);
+}
+
+ConfigNode ConfigNode::LoadString(const std::string& text, const std::string& name) {
+  auto file = std::make_shared<const std::string>(name);
+  try {
+    return ConfigNode(YAML::Load(text), file, "", 1);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
+
+bool ConfigNode::Has(const std::string& key) const {
+  return node_.IsMap() && node_[key] && !node_[key].IsNull();
+}
+
+ConfigNode ConfigNode::operator[](const std::string& key) const {
+  YAML::Node child = node_.IsMap() ? node_[key] : YAML::Node();
+  if (!child.IsDefined()) child = YAML::Node();
+  return ConfigNode(child, file_, Join(path_, key), line_);
+}
+
+ConfigNode ConfigNode::operator[](size_t index) const {
+  if (!node_.IsSequence() || index >= node_.size()) Fail("index " + std::to_string(index) + " out of range");
+  return ConfigNode(node_[index], file_, path_ + "[" + std::to_string(index) + "]", line_);
+}
+
+std::vector<std::string> ConfigNode::Keys() const {
+  std::vector<std::string> keys;
+  if (node_.IsMap()) {
+    for (const auto& kv : node_) keys.push_back(kv.first.as<std::string>());
+  }
+  return keys;
+}
+
+void ConfigNode::ExpectMap() const {
+  if (!IsNull() && !node_.IsMap()) Fail("expected a map of keys");
+}
+
+void ConfigNode::ExpectKeys(std::initializer_list<std::string_view> allowed) const {
+  ExpectMap();
+  if (!node_.IsMap()) return;
+  for (const auto& kv : node_) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    std::string_view best;
+    size_t best_distance = 3;  // suggest only near misses (typos)
+    for (std::string_view a : allowed) {
+      const size_t d = EditDistance(key, a);
+      if (d < best_distance) best_distance = d, best = a;
+    }
+    std::string message = "unknown key";
+    if (!best.empty()) message += " (did you mean '" + std::string(best) + "'?)";
+    ConfigNode(kv.first, file_, Join(path_, key), line_).Fail(message);
+  }
+}
+
+void ConfigNode::Fail(const std::string& message) const {
+  throw InputError(Location() + ": " + (path_.empty() ? "" : path_ + ": ") + message);
+}
+
+std::string ConfigNode::Location() const { return *file_ + ":" + std::to_string(line_); }
+
+std::string ConfigNode::Directory() const {
+  return std::filesystem::path(*file_).parent_path().string();
+}
+
+std::string ConfigNode::ResolvePath(const std::string& relative) const {
+  std::filesystem::path p(relative);
+  if (p.is_absolute()) return p.string();
+  return (std::filesystem::path(Directory()) / p).lexically_normal().string();
+}
+
+template <>
+double ConfigNode::As<double>() const { return Convert<double>(node_, *this, "a number"); }
+template <>
+float ConfigNode::As<float>() const { return Convert<float>(node_, *this, "a number"); }
+template <>
+int ConfigNode::As<int>() const { return Convert<int>(node_, *this, "an integer"); }
+template <>
+int64_t ConfigNode::As<int64_t>() const { return Convert<int64_t>(node_, *this, "an integer"); }
+template <>
+uint64_t ConfigNode::As<uint64_t>() const { return Convert<uint64_t>(node_, *this, "a non-negative integer"); }
+template <>
+bool ConfigNode::As<bool>() const { return Convert<bool>(node_, *this, "true or false"); }
+template <>
+std::string ConfigNode::As<std::string>() const {
+  if (!node_.IsScalar()) Fail("expected a string");
+  return node_.Scalar();
+}
+template <>
+std::vector<double> ConfigNode::As<std::vector<double>>() const {
+  if (!node_.IsSequence()) Fail("expected a list of numbers");
+  std::vector<double> values;
+  for (size_t i = 0; i < node_.size(); ++i) values.push_back((*this)[i].As<double>());
+  return values;
+}
+
+namespace {
+template <int N>
+Eigen::Matrix<double, N, 1> AsVector(const ConfigNode& node) {
+  const std::vector<double> v = node.As<std::vector<double>>();
+  if (v.size() != N) node.Fail("expected a list of " + std::to_string(N) + " numbers, got " + std::to_string(v.size()));
+  return Eigen::Map<const Eigen::Matrix<double, N, 1>>(v.data());
+}
+}  // namespace
+
+template <>
+Eigen::Vector2d ConfigNode::As<Eigen::Vector2d>() const { return AsVector<2>(*this); }
+template <>
+Eigen::Vector3d ConfigNode::As<Eigen::Vector3d>() const { return AsVector<3>(*this); }
+template <>
+Eigen::Vector4d ConfigNode::As<Eigen::Vector4d>() const { return AsVector<4>(*this); }
+
+}  // namespace simslam

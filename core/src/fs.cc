@@ -1,0 +1,67 @@
+// Atomic file writes and whole-file reads (see fs.h).
+#include "simslam/core/fs.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "simslam/core/error.h"
+
+namespace simslam {
+
+std::string TempPathFor(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string name = "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string();
+  return (p.parent_path() / name).string();
+}
+
+void EnsureParentDirectory(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec) throw InputError(parent.string() + ": cannot create directory: " + ec.message());
+}
+
+void CommitTempFile(const std::string& temp_path, const std::string& path) {
+  std::error_code ec;
+  std::filesystem::rename(temp_path, path, ec);
+  if (ec) {
+    std::filesystem::remove(temp_path, ec);
+    throw InputError(path + ": cannot write: " + ec.message());
+  }
+}
+
+void WriteFileAtomic(const std::string& path, std::string_view bytes) {
+  EnsureParentDirectory(path);
+  const std::string temp = TempPathFor(path);
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path + ": cannot write: " + std::strerror(errno));
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(temp, ec);
+      throw InputError(path + ": write failed (disk full?)");
+    }
+  }
+  CommitTempFile(temp, path);
+}
+
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError(path + ": cannot read: " +
+                     (std::filesystem::exists(path) ? std::string(std::strerror(errno)) : "no such file"));
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+}  // namespace simslam

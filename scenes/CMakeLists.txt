@@ -1,0 +1,1 @@
+simslam_module(scenes simslam_core assimp::assimp)

@@ -1,0 +1,11 @@
+// Subcommand registration for the simslam command line: each command file
+// adds its CLI11 subcommand and the callback that runs it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace simslam::cli {
+
+void RegisterSceneCommand(CLI::App& app);
+
+}  // namespace simslam::cli

@@ -1,0 +1,28 @@
+// The simslam command line: one binary, one subcommand per pipeline stage.
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "simslam/core/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"simslam " SIMSLAM_VERSION
+               ": synthetic RGB-D datasets and a SLAM test harness"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", SIMSLAM_VERSION);
+  simslam::cli::RegisterSceneCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints help (exit 0) or the usage error; usage errors are bad input.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : simslam::kExitBadInput;
+  } catch (const simslam::InputError& e) {
+    std::fprintf(stderr, "simslam: %s\n", e.what());
+    return simslam::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "simslam: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
