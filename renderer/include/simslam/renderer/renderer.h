@@ -1,0 +1,57 @@
+// The renderer interface: a Scene uploaded once, then Render(camera,
+// T_world_camera) -> Frame for many poses. Backends are created by name.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "simslam/core/camera.h"
+#include "simslam/core/image.h"
+#include "simslam/core/pose.h"
+#include "simslam/scenes/scene.h"
+
+namespace simslam {
+
+// Everything one render produces. Ground-truth channels come from one centre
+// ray per pixel and are never filtered; pixels that hit nothing hold 0.
+struct Frame {
+  ImageF32 rgb_linear;   // 3 channels, linear radiance after exposure, before tone mapping
+  ImageRgb8 rgb;         // 3 channels, tone-mapped sRGB, 8-bit
+  ImageF32 depth_z;      // metres along the optical axis, 0 = no hit
+  ImageF32 range;        // Euclidean metres from the camera centre, 0 = no hit
+  ImageF32 normal;       // 3 channels, world-frame unit normal, 0 = no hit
+  ImageU16 instance;     // Mesh::instance_id, 0 = no hit
+  ImageU16 semantic;     // SemanticClass, 0 = no hit
+};
+
+struct RenderOptions {
+  std::string preset = "quality";  // "fast" (1 spp, hard shadows, no AO) or "quality"; fields below override
+  int samples_per_pixel = 4;       // stratified jittered RGB supersampling (GT stays 1 centre ray)
+  int area_light_samples = 4;      // shadow rays per area light (1 = hard shadows)
+  int ao_samples = 4;              // cosine-weighted ambient occlusion rays, 0 = off
+  float ao_distance = 0.5f;        // metres; occluders farther away do not darken
+  float exposure = 1.0f;           // linear scale before tone mapping
+  bool tone_map = true;            // filmic curve before sRGB; false = clamp
+  int tile_size = 16;              // pixels per side of a parallel tile
+  uint64_t seed = 0;               // jitter and sampling patterns
+
+  // Applies the named preset's values (call before field overrides).
+  static RenderOptions Preset(const std::string& name);
+  bool IsValid(std::string* why) const;
+};
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+  virtual Frame Render(const CameraModel& camera, const SE3d& T_world_camera) = 0;
+  virtual std::string name() const = 0;
+};
+
+// "embree" (ray tracer, the default) or "osmesa" (rasterizer). The scene is
+// uploaded here; throws InputError for an unknown name or invalid options.
+std::unique_ptr<Renderer> CreateRenderer(const std::string& name, const Scene& scene,
+                                         const RenderOptions& options);
+
+}  // namespace simslam
