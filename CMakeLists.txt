@@ -26,12 +26,19 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d)
+find_package(Ceres REQUIRED)
 
 # The version string every output records (manifest, scene export headers).
 add_compile_definitions(SIMSLAM_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(core)
 add_subdirectory(scenes)
+add_subdirectory(renderer)
+add_subdirectory(eval)
 add_subdirectory(tools)
 
 if(SIMSLAM_BUILD_TESTS)

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config
-  libeigen3-dev libyaml-cpp-dev libopenimageio-dev libassimp-dev
+  libeigen3-dev libyaml-cpp-dev libopenimageio-dev openimageio-tools libassimp-dev
   libembree-dev libosmesa6-dev libgl-dev libopencv-dev libceres-dev
   libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev

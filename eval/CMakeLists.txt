@@ -1,0 +1,1 @@
+simslam_module(eval simslam_core embree TBB::tbb nlohmann_json::nlohmann_json)
