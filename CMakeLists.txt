@@ -37,6 +37,7 @@ add_compile_definitions(SIMSLAM_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(core)
 add_subdirectory(scenes)
+add_subdirectory(trajectories)
 add_subdirectory(renderer)
 add_subdirectory(eval)
 add_subdirectory(tools)
