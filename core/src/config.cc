@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "simslam/core/error.h"
@@ -41,6 +42,13 @@ T Convert(const YAML::Node& node, const ConfigNode& where, const char* expected)
   }
 }
 
+// Map keys as strings; a YAML key that is itself a list or map is bad input,
+// not a yaml-cpp conversion exception escaping the InputError path.
+std::string KeyName(const YAML::Node& key, const ConfigNode& where) {
+  if (!key.IsScalar()) where.Fail("map keys must be plain strings");
+  return key.Scalar();
+}
+
 }  // namespace
 
 ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path, int line)
@@ -49,6 +57,10 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file,
 }
 
 ConfigNode ConfigNode::LoadFile(const std::string& path) {
+  // An ifstream opens a directory without error and reads it as empty.
+  if (std::filesystem::is_directory(path)) {
+    throw InputError(path + ": cannot open config file (is a directory)");
+  }
   std::ifstream in(path);
   if (!in) {
     throw InputError(path + ": cannot open config file (" +
@@ -73,8 +85,9 @@ bool ConfigNode::Has(const std::string& key) const {
 }
 
 ConfigNode ConfigNode::operator[](const std::string& key) const {
-  YAML::Node child = node_.IsMap() ? node_[key] : YAML::Node();
-  if (!child.IsDefined()) child = YAML::Node();
+  // Copy-construct, never assign: assigning to the invalid node that a
+  // missing key yields throws YAML::InvalidNode.
+  const YAML::Node child = node_.IsMap() && node_[key] ? node_[key] : YAML::Node();
   return ConfigNode(child, file_, Join(path_, key), line_);
 }
 
@@ -86,7 +99,7 @@ ConfigNode ConfigNode::operator[](size_t index) const {
 std::vector<std::string> ConfigNode::Keys() const {
   std::vector<std::string> keys;
   if (node_.IsMap()) {
-    for (const auto& kv : node_) keys.push_back(kv.first.as<std::string>());
+    for (const auto& kv : node_) keys.push_back(KeyName(kv.first, *this));
   }
   return keys;
 }
@@ -98,8 +111,12 @@ void ConfigNode::ExpectMap() const {
 void ConfigNode::ExpectKeys(std::initializer_list<std::string_view> allowed) const {
   ExpectMap();
   if (!node_.IsMap()) return;
+  // yaml-cpp keeps the first of two equal keys; a silently ignored second
+  // value is worse than an error.
+  std::set<std::string> seen;
   for (const auto& kv : node_) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyName(kv.first, *this);
+    if (!seen.insert(key).second) ConfigNode(kv.first, file_, Join(path_, key), line_).Fail("duplicate key");
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
     std::string_view best;
     size_t best_distance = 3;  // suggest only near misses (typos)
@@ -119,9 +136,7 @@ void ConfigNode::Fail(const std::string& message) const {
 
 std::string ConfigNode::Location() const { return *file_ + ":" + std::to_string(line_); }
 
-std::string ConfigNode::Directory() const {
-  return std::filesystem::path(*file_).parent_path().string();
-}
+std::string ConfigNode::Directory() const { return std::filesystem::path(*file_).parent_path().string(); }
 
 std::string ConfigNode::ResolvePath(const std::string& relative) const {
   std::filesystem::path p(relative);
@@ -130,24 +145,38 @@ std::string ConfigNode::ResolvePath(const std::string& relative) const {
 }
 
 template <>
-double ConfigNode::As<double>() const { return Convert<double>(node_, *this, "a number"); }
+double ConfigNode::As<double>() const {
+  return Convert<double>(node_, *this, "a number");
+}
 template <>
-float ConfigNode::As<float>() const { return Convert<float>(node_, *this, "a number"); }
+float ConfigNode::As<float>() const {
+  return Convert<float>(node_, *this, "a number");
+}
 template <>
-int ConfigNode::As<int>() const { return Convert<int>(node_, *this, "an integer"); }
+int ConfigNode::As<int>() const {
+  return Convert<int>(node_, *this, "an integer");
+}
 template <>
-int64_t ConfigNode::As<int64_t>() const { return Convert<int64_t>(node_, *this, "an integer"); }
+int64_t ConfigNode::As<int64_t>() const {
+  return Convert<int64_t>(node_, *this, "an integer");
+}
 template <>
-uint64_t ConfigNode::As<uint64_t>() const { return Convert<uint64_t>(node_, *this, "a non-negative integer"); }
+uint64_t ConfigNode::As<uint64_t>() const {
+  return Convert<uint64_t>(node_, *this, "a non-negative integer");
+}
 template <>
-bool ConfigNode::As<bool>() const { return Convert<bool>(node_, *this, "true or false"); }
+bool ConfigNode::As<bool>() const {
+  return Convert<bool>(node_, *this, "true or false");
+}
 template <>
 std::string ConfigNode::As<std::string>() const {
+  if (IsNull()) Fail("missing value, expected a string");
   if (!node_.IsScalar()) Fail("expected a string");
   return node_.Scalar();
 }
 template <>
 std::vector<double> ConfigNode::As<std::vector<double>>() const {
+  if (IsNull()) Fail("missing value, expected a list of numbers");
   if (!node_.IsSequence()) Fail("expected a list of numbers");
   std::vector<double> values;
   for (size_t i = 0; i < node_.size(); ++i) values.push_back((*this)[i].As<double>());
@@ -158,16 +187,23 @@ namespace {
 template <int N>
 Eigen::Matrix<double, N, 1> AsVector(const ConfigNode& node) {
   const std::vector<double> v = node.As<std::vector<double>>();
-  if (v.size() != N) node.Fail("expected a list of " + std::to_string(N) + " numbers, got " + std::to_string(v.size()));
+  if (v.size() != N)
+    node.Fail("expected a list of " + std::to_string(N) + " numbers, got " + std::to_string(v.size()));
   return Eigen::Map<const Eigen::Matrix<double, N, 1>>(v.data());
 }
 }  // namespace
 
 template <>
-Eigen::Vector2d ConfigNode::As<Eigen::Vector2d>() const { return AsVector<2>(*this); }
+Eigen::Vector2d ConfigNode::As<Eigen::Vector2d>() const {
+  return AsVector<2>(*this);
+}
 template <>
-Eigen::Vector3d ConfigNode::As<Eigen::Vector3d>() const { return AsVector<3>(*this); }
+Eigen::Vector3d ConfigNode::As<Eigen::Vector3d>() const {
+  return AsVector<3>(*this);
+}
 template <>
-Eigen::Vector4d ConfigNode::As<Eigen::Vector4d>() const { return AsVector<4>(*this); }
+Eigen::Vector4d ConfigNode::As<Eigen::Vector4d>() const {
+  return AsVector<4>(*this);
+}
 
 }  // namespace simslam

@@ -15,7 +15,12 @@ namespace simslam {
 
 std::string TempPathFor(const std::string& path) {
   const std::filesystem::path p(path);
-  const std::string name = "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string();
+  // Built by appending: GCC 12 -O3 warns (-Wrestrict, falsely) on the chained operator+.
+  std::string name = ".";
+  name += p.stem().string();
+  name += ".tmp";
+  name += std::to_string(::getpid());
+  name += p.extension().string();
   return (p.parent_path() / name).string();
 }
 
@@ -31,8 +36,9 @@ void CommitTempFile(const std::string& temp_path, const std::string& path) {
   std::error_code ec;
   std::filesystem::rename(temp_path, path, ec);
   if (ec) {
+    const std::string reason = ec.message();
     std::filesystem::remove(temp_path, ec);
-    throw InputError(path + ": cannot write: " + ec.message());
+    throw InputError(path + ": cannot write: " + reason);
   }
 }
 
@@ -54,6 +60,7 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
 }
 
 std::string ReadFileBytes(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw InputError(path + ": cannot read: is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw InputError(path + ": cannot read: " +

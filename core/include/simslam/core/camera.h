@@ -37,7 +37,9 @@ struct CameraModel {
   static CameraModel FromHfov(int width, int height, double hfov_rad);
 
   // Pixel coordinates of a camera-frame point; nullopt behind the camera
-  // (z <= 0 for pinhole/radtan, theta >= pi/2 guard for fisheye).
+  // (z <= 0 for pinhole/radtan, theta >= pi/2 guard for fisheye) and past the
+  // radius where the distortion polynomial folds back (which would otherwise
+  // map points far outside the field of view into the image).
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& p_camera) const;
   // Ray direction with z = 1 for pinhole and radtan (so depth_z scales it to
   // the point); unit length for fisheye. Distortion is inverted iteratively.

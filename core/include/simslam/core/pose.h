@@ -79,6 +79,7 @@ Eigen::Quaterniond Slerp(const Eigen::Quaterniond& a, const Eigen::Quaterniond& 
 Eigen::Matrix3d R_world_cvcamera_looking_x();
 // T_world_camera for an OpenCV camera at `position` looking at `target` with
 // world +z up; the degenerate (looking straight up/down) case picks +x as up.
+// position == target has no direction and is a caller bug (checked).
 SE3d LookAt(const Eigen::Vector3d& position, const Eigen::Vector3d& target);
 
 }  // namespace simslam

@@ -30,11 +30,14 @@ class Rng {
   // Uniform in [0, 1) with 53 random bits.
   double Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-  // Uniform integer in [lo, hi], both inclusive (Lemire's unbiased method is
-  // overkill here: the 2^-64 bias of the multiply-shift is invisible).
+  // Uniform integer in [lo, hi], both inclusive, by multiply-shift (its
+  // 2^-64 bias is invisible here). The span is computed unsigned so ranges
+  // wider than INT64_MAX are defined behaviour.
   int64_t UniformInt(int64_t lo, int64_t hi) {
-    const unsigned __int128 span = static_cast<unsigned __int128>(hi - lo) + 1;
-    return lo + static_cast<int64_t>((static_cast<unsigned __int128>(NextU64()) * span) >> 64);
+    __extension__ using Uint128 = unsigned __int128;
+    const Uint128 span = static_cast<Uint128>(static_cast<uint64_t>(hi) - static_cast<uint64_t>(lo)) + 1;
+    return static_cast<int64_t>(static_cast<uint64_t>(lo) +
+                                static_cast<uint64_t>((static_cast<Uint128>(NextU64()) * span) >> 64));
   }
   bool Bernoulli(double p) { return Uniform() < p; }
   double Normal(double mean = 0.0, double stddev = 1.0) {
