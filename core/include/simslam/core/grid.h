@@ -22,7 +22,8 @@ struct OccupancyGrid {
   OccupancyGrid(int w, int h, double res, const Eigen::Vector2d& origin_xy);
   int8_t& at(int x, int y) { return cells[static_cast<size_t>(y) * width + x]; }
   int8_t at(int x, int y) const { return cells[static_cast<size_t>(y) * width + x]; }
-  // Cell containing world point (x, y); false outside the grid. Yaw must be 0.
+  // Cell containing world point (x, y); false outside the grid. A non-zero
+  // yaw rotates the grid about its origin (map_server's origin pose).
   bool WorldToCell(const Eigen::Vector2d& p_world, int* cx, int* cy) const;
   Eigen::Vector2d CellCenter(int cx, int cy) const;
   bool operator==(const OccupancyGrid& other) const = default;

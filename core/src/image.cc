@@ -1,0 +1,190 @@
+// PNG/EXR image I/O through OpenImageIO and the TUM depth encoding (see image.h).
+#include "simslam/core/image.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <initializer_list>
+#include <memory>
+#include <string_view>
+
+#include "simslam/core/error.h"
+#include "simslam/core/fs.h"
+
+namespace simslam {
+namespace {
+
+// The largest value a TUM depth PNG can hold; anything beyond clips to "no measurement".
+constexpr double kMaxDepthUnits = 65535.0;
+
+// Format names (OpenImageIO's) that store `type` without loss; writing a
+// metric depth map to an 8-bit format would silently destroy it.
+bool FormatHolds(std::string_view format_name, OIIO::TypeDesc type) {
+  const auto any_of = [&](std::initializer_list<std::string_view> names) {
+    for (std::string_view n : names) {
+      if (n == format_name) return true;
+    }
+    return false;
+  };
+  if (type == OIIO::TypeDesc::UINT8) return true;
+  if (type == OIIO::TypeDesc::UINT16) return any_of({"png", "tiff", "pnm"});
+  return any_of({"openexr", "tiff"});
+}
+
+// OpenImageIO reports one line per layer (ours, libpng's); our errors are one line.
+std::string OneLine(std::string message) {
+  while (!message.empty() && message.back() == '\n') message.pop_back();
+  for (size_t at = message.find('\n'); at != std::string::npos; at = message.find('\n', at)) {
+    message.replace(at, 1, "; ");
+  }
+  return message;
+}
+
+template <typename T>
+void WriteWithOiio(const std::string& path, const Image<T>& image, OIIO::TypeDesc type) {
+  SIMSLAM_CHECK(image.width > 0 && image.height > 0 && image.channels > 0);
+  SIMSLAM_CHECK(image.data.size() == static_cast<size_t>(image.width) * image.height * image.channels);
+  EnsureParentDirectory(path);
+  const std::string temp = TempPathFor(path);
+  std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(temp);
+  if (!out) {
+    OIIO::geterror();  // consumed: the message names the temporary file
+    throw InputError(path + ": cannot write image: unknown image format '" +
+                     std::filesystem::path(path).extension().string() + "'");
+  }
+  if (!FormatHolds(out->format_name(), type)) {
+    throw InputError(path + ": format '" + out->format_name() + "' cannot store " + type.c_str() +
+                     " pixels without loss");
+  }
+  const OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+  const bool ok = out->open(temp, spec) && out->write_image(type, image.data.data()) && out->close();
+  if (!ok) {
+    const std::string why = OneLine(out->geterror());
+    out.reset();
+    std::error_code ec;
+    std::filesystem::remove(temp, ec);
+    throw InputError(path + ": cannot write image: " + why);
+  }
+  out.reset();
+  CommitTempFile(temp, path);
+}
+
+std::string DescribeSpec(const OIIO::ImageSpec& spec) {
+  return std::to_string(spec.format.size() * 8) + "-bit" +
+         (spec.format.is_floating_point() ? " float " : " ") + std::to_string(spec.nchannels) + "-channel";
+}
+
+struct OpenedImage {
+  std::unique_ptr<OIIO::ImageInput> input;
+  OIIO::ImageSpec spec;
+};
+
+OpenedImage OpenImage(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": cannot read image: no such file");
+  // PNG readers premultiply RGBA by default; we want the stored colours.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  OpenedImage opened;
+  opened.input = OIIO::ImageInput::open(path, &config);
+  if (!opened.input) throw InputError(path + ": cannot read image: " + OneLine(OIIO::geterror()));
+  opened.spec = opened.input->spec();
+  if (opened.spec.width <= 0 || opened.spec.height <= 0 || opened.spec.depth != 1) {
+    throw InputError(path + ": not a 2D image");
+  }
+  return opened;
+}
+
+template <typename T>
+void ReadPixels(const std::string& path, OpenedImage& opened, OIIO::TypeDesc type, Image<T>* image) {
+  const OIIO::ImageSpec& spec = opened.spec;
+  *image = Image<T>(spec.width, spec.height, spec.nchannels);
+  if (!opened.input->read_image(0, 0, 0, spec.nchannels, type, image->data.data())) {
+    throw InputError(path + ": corrupt image: " + OneLine(opened.input->geterror()));
+  }
+}
+
+}  // namespace
+
+void WriteImage(const std::string& path, const ImageRgb8& image) {
+  SIMSLAM_CHECK(image.channels == 3);
+  WriteWithOiio(path, image, OIIO::TypeDesc::UINT8);
+}
+
+void WriteImage(const std::string& path, const ImageU16& image) {
+  SIMSLAM_CHECK(image.channels == 1);
+  WriteWithOiio(path, image, OIIO::TypeDesc::UINT16);
+}
+
+void WriteImage(const std::string& path, const ImageF32& image) {
+  WriteWithOiio(path, image, OIIO::TypeDesc::FLOAT);
+}
+
+ImageRgb8 ReadImageRgb8(const std::string& path) {
+  OpenedImage opened = OpenImage(path);
+  const int channels = opened.spec.nchannels;
+  if (opened.spec.format != OIIO::TypeDesc::UINT8 || channels < 1 || channels > 4) {
+    throw InputError(path + ": expected an 8-bit grey, RGB or RGBA image, got " + DescribeSpec(opened.spec));
+  }
+  ImageRgb8 stored;
+  ReadPixels(path, opened, OIIO::TypeDesc::UINT8, &stored);
+  if (channels == 3) return stored;
+  // Grey (+alpha) replicates the grey value; alpha is dropped, not composited,
+  // because the renderer's images have no meaningful background to blend with.
+  const bool grey = channels <= 2;
+  ImageRgb8 rgb(stored.width, stored.height, 3);
+  for (int y = 0; y < stored.height; ++y) {
+    for (int x = 0; x < stored.width; ++x) {
+      for (int c = 0; c < 3; ++c) rgb.at(x, y, c) = stored.at(x, y, grey ? 0 : c);
+    }
+  }
+  return rgb;
+}
+
+ImageU16 ReadImageU16(const std::string& path) {
+  OpenedImage opened = OpenImage(path);
+  if (opened.spec.format != OIIO::TypeDesc::UINT16 || opened.spec.nchannels != 1) {
+    throw InputError(path + ": expected a 16-bit single-channel image, got " + DescribeSpec(opened.spec));
+  }
+  ImageU16 image;
+  ReadPixels(path, opened, OIIO::TypeDesc::UINT16, &image);
+  return image;
+}
+
+ImageF32 ReadImageF32(const std::string& path, int channels) {
+  SIMSLAM_CHECK(channels > 0);
+  OpenedImage opened = OpenImage(path);
+  // Half floats widen to float exactly, so EXRs from other tools are accepted;
+  // integer images are refused because their units are not metres.
+  if (!opened.spec.format.is_floating_point() || opened.spec.nchannels != channels) {
+    throw InputError(path + ": expected a float " + std::to_string(channels) + "-channel image, got " +
+                     DescribeSpec(opened.spec));
+  }
+  ImageF32 image;
+  ReadPixels(path, opened, OIIO::TypeDesc::FLOAT, &image);
+  return image;
+}
+
+ImageU16 EncodeDepth(const ImageF32& depth_m, double scale) {
+  SIMSLAM_CHECK(depth_m.channels == 1 && scale > 0.0);
+  ImageU16 encoded(depth_m.width, depth_m.height, 1);
+  for (size_t i = 0; i < depth_m.data.size(); ++i) {
+    const double d = depth_m.data[i];
+    if (!std::isfinite(d) || d <= 0.0) continue;
+    const double units = std::round(d * scale);
+    if (units <= kMaxDepthUnits) encoded.data[i] = static_cast<uint16_t>(units);
+  }
+  return encoded;
+}
+
+ImageF32 DecodeDepth(const ImageU16& depth, double scale) {
+  SIMSLAM_CHECK(depth.channels == 1 && scale > 0.0);
+  ImageF32 decoded(depth.width, depth.height, 1);
+  for (size_t i = 0; i < depth.data.size(); ++i) {
+    decoded.data[i] = static_cast<float>(depth.data[i] / scale);
+  }
+  return decoded;
+}
+
+}  // namespace simslam

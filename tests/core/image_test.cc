@@ -1,0 +1,177 @@
+// Image I/O round trips (PNG 8/16-bit, EXR float), format checks on read, and
+// the TUM depth encoding's known answers.
+#include "simslam/core/image.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+
+#include "simslam/core/error.h"
+
+namespace simslam {
+namespace {
+
+using ::testing::HasSubstr;
+
+class ImageTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("simslam_image_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  std::filesystem::path dir_;
+};
+
+std::string InputErrorMessage(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected InputError";
+  return "";
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+TEST_F(ImageTest, Rgb8PngRoundTripIsExact) {
+  ImageRgb8 image(5, 3, 3);
+  for (size_t i = 0; i < image.data.size(); ++i) image.data[i] = static_cast<uint8_t>((i * 37) % 256);
+  image.at(0, 0, 0) = 0;
+  image.at(4, 2, 2) = 255;
+  const std::string path = Path("rgb/a.png");  // parent directory created by the writer
+  WriteImage(path, image);
+  EXPECT_EQ(ReadImageRgb8(path), image);
+}
+
+TEST_F(ImageTest, WriterLeavesNoTemporaryFile) {
+  WriteImage(Path("a.png"), ImageRgb8(2, 2, 3, 7));
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir_)) ++files;
+  EXPECT_EQ(files, 1);
+}
+
+TEST_F(ImageTest, U16PngRoundTripKeepsExtremes) {
+  ImageU16 image(4, 2, 1);
+  const uint16_t values[] = {0, 1, 65535, 65534, 5000, 12345, 256, 255};
+  std::copy(std::begin(values), std::end(values), image.data.begin());
+  WriteImage(Path("d.png"), image);
+  EXPECT_EQ(ReadImageU16(Path("d.png")), image);
+}
+
+TEST_F(ImageTest, F32ExrRoundTripIsBitExact) {
+  ImageF32 image(3, 2, 1);
+  const float values[] = {0.0f,
+                          1e-7f,
+                          123.456f,
+                          -5.5f,
+                          std::numeric_limits<float>::max(),
+                          std::numeric_limits<float>::denorm_min()};
+  std::copy(std::begin(values), std::end(values), image.data.begin());
+  WriteImage(Path("r.exr"), image);
+  EXPECT_EQ(ReadImageF32(Path("r.exr")), image);
+}
+
+TEST_F(ImageTest, F32ThreeChannelExrRoundTrip) {
+  ImageF32 normals(2, 2, 3);
+  for (size_t i = 0; i < normals.data.size(); ++i) normals.data[i] = -1.0f + 0.17f * static_cast<float>(i);
+  WriteImage(Path("n.exr"), normals);
+  EXPECT_EQ(ReadImageF32(Path("n.exr"), 3), normals);
+  EXPECT_THAT(InputErrorMessage([&] { ReadImageF32(Path("n.exr"), 1); }),
+              HasSubstr("expected a float 1-channel image, got 32-bit float 3-channel"));
+}
+
+TEST_F(ImageTest, WrongBitDepthIsRejectedWithBothDescriptions) {
+  const std::string path = Path("x.png");
+  WriteImage(path, ImageRgb8(2, 2, 3));
+  EXPECT_EQ(InputErrorMessage([&] { ReadImageU16(path); }),
+            path + ": expected a 16-bit single-channel image, got 8-bit 3-channel");
+  WriteImage(path, ImageU16(2, 2, 1));
+  EXPECT_EQ(InputErrorMessage([&] { ReadImageRgb8(path); }),
+            path + ": expected an 8-bit grey, RGB or RGBA image, got 16-bit 1-channel");
+  // Integer depth PNGs are in units, not metres: refused rather than converted.
+  EXPECT_THAT(InputErrorMessage([&] { ReadImageF32(path); }), HasSubstr("got 16-bit 1-channel"));
+}
+
+TEST_F(ImageTest, FloatImageToPngIsRefusedNotQuantised) {
+  EXPECT_THAT(InputErrorMessage([&] { WriteImage(Path("depth.png"), ImageF32(2, 2, 1, 1.5f)); }),
+              HasSubstr("cannot store float pixels without loss"));
+  EXPECT_FALSE(std::filesystem::exists(Path("depth.png")));
+}
+
+TEST_F(ImageTest, GreyAndRgbaConvertToRgbKeepingStoredColours) {
+  const auto write_raw = [&](const std::string& path, int channels, const std::vector<uint8_t>& pixels) {
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out);
+    ASSERT_TRUE(out->open(path, OIIO::ImageSpec(1, 1, channels, OIIO::TypeDesc::UINT8)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+    ASSERT_TRUE(out->close());
+  };
+  write_raw(Path("grey.png"), 1, {77});
+  EXPECT_EQ(ReadImageRgb8(Path("grey.png")).data, (std::vector<uint8_t>{77, 77, 77}));
+  // Alpha 0 must not premultiply the colour away.
+  write_raw(Path("rgba.png"), 4, {200, 100, 50, 0});
+  EXPECT_EQ(ReadImageRgb8(Path("rgba.png")).data, (std::vector<uint8_t>{200, 100, 50}));
+}
+
+TEST_F(ImageTest, MissingCorruptAndTruncatedFilesAreInputErrors) {
+  EXPECT_EQ(InputErrorMessage([&] { ReadImageRgb8(Path("none.png")); }),
+            Path("none.png") + ": cannot read image: no such file");
+
+  WriteBytes(Path("junk.png"), "this is not a png");
+  EXPECT_THAT(InputErrorMessage([&] { ReadImageRgb8(Path("junk.png")); }),
+              HasSubstr(Path("junk.png") + ": "));
+
+  ImageU16 big(64, 64, 1);
+  for (size_t i = 0; i < big.data.size(); ++i) big.data[i] = static_cast<uint16_t>(i * 7919);
+  WriteImage(Path("cut.png"), big);
+  const auto size = std::filesystem::file_size(Path("cut.png"));
+  std::filesystem::resize_file(Path("cut.png"), size / 2);
+  const std::string message = InputErrorMessage([&] { ReadImageU16(Path("cut.png")); });
+  EXPECT_THAT(message, HasSubstr(Path("cut.png") + ": corrupt image: "));
+  // OpenImageIO stacks libpng's lines; the report must stay one line.
+  EXPECT_EQ(message.find('\n'), std::string::npos);
+}
+
+TEST_F(ImageTest, UnknownExtensionNamesTheTargetNotTheTemporary) {
+  EXPECT_EQ(InputErrorMessage([&] { WriteImage(Path("a.xyz"), ImageRgb8(1, 1, 3)); }),
+            Path("a.xyz") + ": cannot write image: unknown image format '.xyz'");
+}
+
+TEST(DepthEncodingTest, KnownAnswers) {
+  ImageF32 depth(9, 1, 1);
+  depth.data = {1.0f,     13.107f,  14.0f,   0.0f, -1.0f, std::numeric_limits<float>::quiet_NaN(),
+                INFINITY, 2.00009f, 2.00011f};
+  const ImageU16 encoded = EncodeDepth(depth);
+  // 13.107 m is the largest depth that fits; 2.00009/2.00011 pin round-to-nearest.
+  EXPECT_EQ(encoded.data, (std::vector<uint16_t>{5000, 65535, 0, 0, 0, 0, 0, 10000, 10001}));
+  EXPECT_EQ(EncodeDepth(depth, 1000.0).at(2, 0), 14000);
+}
+
+TEST(DepthEncodingTest, DecodeInvertsEncodeForEveryUnit) {
+  ImageU16 all(65536, 1, 1);
+  for (int u = 0; u < 65536; ++u) all.data[u] = static_cast<uint16_t>(u);
+  const ImageF32 metres = DecodeDepth(all);
+  EXPECT_EQ(metres.at(0, 0), 0.0f);
+  EXPECT_EQ(metres.at(5000, 0), 1.0f);
+  EXPECT_EQ(metres.at(65535, 0), static_cast<float>(13.107));
+  EXPECT_EQ(EncodeDepth(metres), all);
+}
+
+}  // namespace
+}  // namespace simslam
