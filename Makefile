@@ -30,6 +30,8 @@ bench: build
 	@tools/bench.sh $(BUILD)
 
 # Debug build with ASan+UBSan in its own folder, then the tests under it.
+sanitize: export LSAN_OPTIONS = suppressions=$(CURDIR)/tools/lsan.supp
+sanitize: export ASAN_OPTIONS = fast_unwind_on_malloc=0
 sanitize:
 	@$(MAKE) test BUILD=build-asan BUILD_TYPE=Debug CMAKE_FLAGS="-DSIMSLAM_SANITIZE=ON -DSIMSLAM_BUILD_BENCH=OFF"
 
