@@ -40,6 +40,7 @@ add_subdirectory(scenes)
 add_subdirectory(trajectories)
 add_subdirectory(renderer)
 add_subdirectory(eval)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 if(SIMSLAM_BUILD_TESTS)
