@@ -24,24 +24,32 @@ struct Frame {
   ImageF32 normal;       // 3 channels, world-frame unit normal, 0 = no hit
   ImageU16 instance;     // Mesh::instance_id, 0 = no hit
   ImageU16 semantic;     // SemanticClass, 0 = no hit
+
+  // Statistics of this render, for benchmarks and sanity warnings.
+  uint64_t rays_traced = 0;        // primary, shadow and occlusion rays together
+  float back_face_fraction = 0.f;  // centre-ray hits on back faces / all hits; near 1 = camera inside geometry
 };
 
 struct RenderOptions {
   std::string preset = "quality";  // "fast" (1 spp, hard shadows, no AO) or "quality"; fields below override
   int samples_per_pixel = 4;       // stratified jittered RGB supersampling (GT stays 1 centre ray)
-  int area_light_samples = 4;      // shadow rays per area light (1 = hard shadows)
-  int ao_samples = 4;              // cosine-weighted ambient occlusion rays, 0 = off
+  int area_light_samples = 4;      // shadow rays per area light per pixel, stratified over the supersamples (1 = hard)
+  int ao_samples = 4;              // cosine-weighted AO rays per pixel, spread like area samples; 0 = off
   float ao_distance = 0.5f;        // metres; occluders farther away do not darken
   float exposure = 1.0f;           // linear scale before tone mapping
   bool tone_map = true;            // filmic curve before sRGB; false = clamp
   int tile_size = 16;              // pixels per side of a parallel tile
   uint64_t seed = 0;               // jitter and sampling patterns
+  bool gt_only = false;            // skip RGB (rgb and rgb_linear stay empty): GT-only passes run ~3x faster
+  bool light_culling = true;       // skip lights that a coarse visibility grid (built at upload) shows cannot reach
+                                   // a point, e.g. lamps behind walls; false = reference (every light, every pixel)
 
   // Applies the named preset's values (call before field overrides).
   static RenderOptions Preset(const std::string& name);
   bool IsValid(std::string* why) const;
 };
 
+// A renderer is not thread-safe: one Render at a time (it parallelises inside).
 class Renderer {
  public:
   virtual ~Renderer() = default;

@@ -1,0 +1,137 @@
+// The light-visibility grid (see embree_light_grid.h).
+#include "embree_light_grid.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace simslam {
+namespace {
+
+// About 50 cells along the longest side: 0.2 m in a flat, coarse enough to
+// build in well under a second, fine enough to separate rooms.
+constexpr float kCellsAlongLongestSide = 50.f;
+constexpr float kMinCell = 0.05f;
+constexpr int kMaxLights = 64;
+// Shadow segments stop short of the light sample by this much, so a lamp
+// shade modelled exactly at the light does not occlude it.
+constexpr float kEndGap = 1e-3f;
+
+bool Unoccluded(RTCScene scene, unsigned mask, const Eigen::Vector3f& from, const Eigen::Vector3f& dir,
+                float tfar) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay ray;
+  ray.org_x = from.x();
+  ray.org_y = from.y();
+  ray.org_z = from.z();
+  ray.dir_x = dir.x();
+  ray.dir_y = dir.y();
+  ray.dir_z = dir.z();
+  ray.tnear = 0.f;
+  ray.tfar = tfar;
+  ray.time = 0.f;
+  ray.mask = mask;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(scene, &context, &ray);
+  return ray.tfar >= 0.f;
+}
+
+// The points of a light that vertices test visibility against.
+std::vector<Eigen::Vector3f> TargetPoints(const shading::LightShape& light) {
+  std::vector<Eigen::Vector3f> points = {light.position};
+  if (light.type == Light::Type::kArea) {
+    for (const float su : {-1.f, 1.f}) {
+      for (const float sv : {-1.f, 1.f})
+        points.push_back(light.position + su * light.area_u + sv * light.area_v);
+    }
+  }
+  return points;
+}
+
+}  // namespace
+
+LightGrid::LightGrid(RTCScene scene, unsigned occluder_mask, const std::vector<shading::LightShape>& lights,
+                     const Box3& bounds) {
+  const int light_count = static_cast<int>(lights.size());
+  if (light_count == 0 || light_count > kMaxLights || bounds.Empty()) return;
+  all_ = light_count == kMaxLights ? ~0ull : (1ull << light_count) - 1;
+  const Eigen::Vector3f size = bounds.Size();
+  const float cell = std::max(size.maxCoeff() / kCellsAlongLongestSide, kMinCell);
+  inv_cell_ = 1.f / cell;
+  // A margin of a cell on every side, shifted by a third of a cell so grid
+  // vertices do not sit on the axis-aligned floors and walls they would
+  // otherwise start their rays in.
+  origin_ = bounds.min - Eigen::Vector3f::Constant(cell * 1.0f / 3.0f + cell);
+  nx_ = static_cast<int>(std::ceil(size.x() * inv_cell_)) + 3;
+  ny_ = static_cast<int>(std::ceil(size.y() * inv_cell_)) + 3;
+  nz_ = static_cast<int>(std::ceil(size.z() * inv_cell_)) + 3;
+
+  std::vector<std::vector<Eigen::Vector3f>> targets;
+  for (const auto& light : lights) targets.push_back(TargetPoints(light));
+  // Visibility at the (n+1)^3 vertices.
+  const int vx = nx_ + 1, vy = ny_ + 1, vz = nz_ + 1;
+  std::vector<uint64_t> vertices(static_cast<size_t>(vx) * vy * vz, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, vy * vz), [&](const tbb::blocked_range<int>& rows) {
+    for (int row = rows.begin(); row < rows.end(); ++row) {
+      const int j = row % vy, k = row / vy;
+      for (int i = 0; i < vx; ++i) {
+        const Eigen::Vector3f p = origin_ + cell * Eigen::Vector3f(i, j, k);
+        uint64_t bits = 0;
+        for (int l = 0; l < light_count; ++l) {
+          if (lights[l].type == Light::Type::kSun) {
+            if (Unoccluded(scene, occluder_mask, p, -lights[l].direction,
+                           std::numeric_limits<float>::infinity())) {
+              bits |= 1ull << l;
+            }
+            continue;
+          }
+          for (const Eigen::Vector3f& q : targets[l]) {
+            const Eigen::Vector3f to = q - p;
+            const float d = to.norm();
+            if (d <= kEndGap || Unoccluded(scene, occluder_mask, p, to / d, d - kEndGap)) {
+              bits |= 1ull << l;
+              break;
+            }
+          }
+        }
+        vertices[(static_cast<size_t>(k) * vy + j) * vx + i] = bits;
+      }
+    }
+  });
+  // Cells: union over the vertices of the cell and of its 26 neighbours,
+  // i.e. the vertices in a 4x4x4 block around it.
+  cells_.assign(static_cast<size_t>(nx_) * ny_ * nz_, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nz_), [&](const tbb::blocked_range<int>& slabs) {
+    for (int k = slabs.begin(); k < slabs.end(); ++k) {
+      for (int j = 0; j < ny_; ++j) {
+        for (int i = 0; i < nx_; ++i) {
+          uint64_t bits = 0;
+          for (int c = std::max(k - 1, 0); c <= std::min(k + 2, vz - 1); ++c) {
+            for (int b = std::max(j - 1, 0); b <= std::min(j + 2, vy - 1); ++b) {
+              for (int a = std::max(i - 1, 0); a <= std::min(i + 2, vx - 1); ++a) {
+                bits |= vertices[(static_cast<size_t>(c) * vy + b) * vx + a];
+              }
+            }
+          }
+          cells_[(static_cast<size_t>(k) * ny_ + j) * nx_ + i] = bits;
+        }
+      }
+    }
+  });
+}
+
+uint64_t LightGrid::Mask(const Eigen::Vector3f& p_world) const {
+  if (cells_.empty()) return all_;
+  const Eigen::Vector3f g = (p_world - origin_) * inv_cell_;
+  const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
+            k = static_cast<int>(std::floor(g.z()));
+  if (i < 0 || j < 0 || k < 0 || i >= nx_ || j >= ny_ || k >= nz_) return all_;
+  return cells_[(static_cast<size_t>(k) * ny_ + j) * nx_ + i];
+}
+
+}  // namespace simslam

@@ -1,0 +1,612 @@
+// The Embree ray-tracing backend. The scene is uploaded once (one triangle
+// geometry per mesh, geomID = mesh index, one BVH); each Render traces
+// 16-ray packets over 4x4 pixel blocks of tiles that run in parallel.
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backends.h"
+#include "embree_light_grid.h"
+#include "shading.h"
+#include "simslam/core/error.h"
+#include "simslam/core/rng.h"
+
+namespace simslam {
+namespace {
+
+constexpr int kBlock = 4;                 // pixels per side of a packet's block
+constexpr int kPacket = kBlock * kBlock;  // rays per Embree packet (native on AVX-512, emulated on AVX2)
+constexpr unsigned kMaskCamera = 1u;      // every mesh is visible to camera rays
+constexpr unsigned kMaskOccluder = 2u;    // only non-emissive meshes block shadow and AO rays, so a
+                                          // lamp shade or window pane does not shadow its own light
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
+// Shadow and AO rays start this far off the surface (metres): well above the
+// float error of hit points in a room-sized scene, below any modelled gap.
+constexpr float kRayOffset = 1e-4f;
+// Grazing-angle floor for the texture footprint, so the mip level stays
+// finite on surfaces seen edge-on.
+constexpr float kMinFootprintCos = 0.05f;
+
+// FTZ/DAZ for the scope of one task: Embree is several times slower on
+// denormals. The previous mode is restored because TBB workers and the
+// calling thread run other code too.
+class ScopedFlushDenormals {
+ public:
+  ScopedFlushDenormals() : saved_csr_(_mm_getcsr()) {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  }
+  ~ScopedFlushDenormals() { _mm_setcsr(saved_csr_); }
+  ScopedFlushDenormals(const ScopedFlushDenormals&) = delete;
+  ScopedFlushDenormals& operator=(const ScopedFlushDenormals&) = delete;
+
+ private:
+  unsigned saved_csr_;
+};
+
+// Uniform float in [0, 1), never 1 (a double cast to float can round up).
+float Uniform01(Rng& rng) { return static_cast<float>(rng.NextU64() >> 40) * 0x1.0p-24f; }
+
+// Per-pixel generator: the pixel's numbers depend on (seed, pixel) only, so
+// tiles can run in any order on any number of threads.
+Rng PixelRng(uint64_t seed, uint64_t pixel_index) {
+  return Rng(seed * 0x9E3779B97F4A7C15ull ^ (pixel_index + 1) * 0xD1B54A32D192ED03ull);
+}
+
+// Which of `total` strata sample j of camera sample s uses, when each camera
+// sample takes a run of consecutive strata: the runs are rotated by a
+// per-pixel, per-stream offset, so a sub-pixel position and a light stratum
+// are not tied together the same way in every pixel.
+int Stratum(uint64_t pixel_key, uint64_t stream, int s, int per_sample, int total, int j) {
+  uint64_t z = pixel_key ^ ((stream + 1) * 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<int>((z % static_cast<uint64_t>(total) + static_cast<uint64_t>(s * per_sample + j)) %
+                          static_cast<uint64_t>(total));
+}
+
+bool SameCamera(const CameraModel& a, const CameraModel& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx &&
+         a.cy == b.cy && a.distortion == b.distortion && a.coeffs == b.coeffs;
+}
+
+// What shading needs of one mesh, copied at upload so the Scene may go away.
+struct MeshShading {
+  std::vector<Eigen::Vector3i> triangles;
+  std::vector<Eigen::Vector3f> face_normals;  // unit, right-handed in (v0, v1, v2) order
+  std::vector<Eigen::Vector3f> normals;       // per vertex, empty = flat shading
+  std::vector<Eigen::Vector2f> uvs;           // per vertex, empty = no texture lookup
+  std::vector<Eigen::Vector3f> colors;        // per vertex, linear, empty = white
+  std::vector<float> uv_per_metre;            // per triangle sqrt(uv area / world area)
+  int material = 0;
+  uint16_t instance_id = 0;
+  uint16_t semantic = 0;
+};
+
+struct MaterialShading {
+  Eigen::Vector3f base_color;
+  int texture = -1;
+  float roughness = 0.8f;
+  float specular = 0.04f;
+  Eigen::Vector3f emission;
+};
+
+// Per-render constants shared by all tiles.
+struct FrameContext {
+  const RayTable* rays = nullptr;
+  Eigen::Matrix3f R_world_camera;
+  Eigen::Vector3f p_world_camera;
+  Frame* frame = nullptr;
+};
+
+struct TileStats {
+  uint64_t rays = 0;
+  uint64_t hits = 0;
+  uint64_t back_face_hits = 0;
+};
+
+void SetRay(RTCRay16* rays, int lane, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float tfar,
+            unsigned mask) {
+  rays->org_x[lane] = origin.x();
+  rays->org_y[lane] = origin.y();
+  rays->org_z[lane] = origin.z();
+  rays->dir_x[lane] = dir.x();
+  rays->dir_y[lane] = dir.y();
+  rays->dir_z[lane] = dir.z();
+  rays->tnear[lane] = 0.f;
+  rays->tfar[lane] = tfar;
+  rays->time[lane] = 0.f;
+  rays->mask[lane] = mask;
+  rays->id[lane] = static_cast<unsigned>(lane);
+  rays->flags[lane] = 0;
+}
+
+// A camera-ray hit made ready for shading.
+struct SurfacePoint {
+  Eigen::Vector3f p;      // world position
+  Eigen::Vector3f n_geo;  // geometric normal, facing the ray origin
+  Eigen::Vector3f n;      // shading normal, same side as n_geo
+  Eigen::Vector3f wo;     // towards the viewer
+  shading::SurfaceParams surface;
+  Eigen::Vector3f emission;
+};
+
+class EmbreeRenderer final : public Renderer {
+ public:
+  EmbreeRenderer(const Scene& scene, const RenderOptions& options);
+  ~EmbreeRenderer() override;
+  EmbreeRenderer(const EmbreeRenderer&) = delete;
+  EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
+
+  Frame Render(const CameraModel& camera, const SE3d& T_world_camera) override;
+  std::string name() const override { return "embree"; }
+
+ private:
+  void RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end, TileStats* stats) const;
+  // Shades camera sample `sample` of a packet and adds each lane's radiance
+  // to `radiance`; `spread` is each lane's pixel-cone angle in radians,
+  // `keys` each pixel's stratum key.
+  void ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
+                   const uint64_t* keys, std::optional<Rng>* rngs, Eigen::Vector3f* radiance,
+                   TileStats* stats) const;
+  // Unit shading normal facing the ray; sets *back_face when the geometric
+  // normal pointed away from the viewer.
+  Eigen::Vector3f FacingNormal(const MeshShading& mesh, unsigned prim, float u, float v,
+                               const Eigen::Vector3f& dir, Eigen::Vector3f* n_geo, bool* back_face) const;
+  void Intersect(const int* valid, RTCRayHit16* packet, bool coherent) const;
+  void Occluded(const int* valid, RTCRay16* packet) const;
+
+  RenderOptions options_;
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  std::vector<MeshShading> meshes_;
+  std::vector<MaterialShading> materials_;
+  std::vector<shading::MipTexture> textures_;
+  std::vector<shading::LightShape> lights_;
+  LightGrid light_grid_;
+  float ambient_ = 0.f;
+
+  // The ray table of the last camera: building one unprojects every pixel,
+  // so consecutive frames of one camera share it.
+  std::optional<CameraModel> table_camera_;
+  RayTable rays_;
+};
+
+EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
+    : options_(options), ambient_(scene.ambient) {
+  device_ = rtcNewDevice(nullptr);
+  if (!device_)
+    throw std::runtime_error("embree: cannot create a device (error " +
+                             std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  scene_ = rtcNewScene(device_);
+  // Upload happens once per scene and frames are many: spend on BVH quality.
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+  // Watertight triangle tests: without them a ray through an edge shared by
+  // two faces can slip through the crack and report the wall behind.
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+
+  for (const Texture& texture : scene.textures) textures_.emplace_back(texture.image);
+  for (const Material& m : scene.materials) {
+    materials_.push_back({m.base_color, m.texture, m.roughness, m.specular, m.emission});
+  }
+  for (const Light& light : scene.lights) lights_.emplace_back(light);
+
+  meshes_.resize(scene.meshes.size());
+  for (size_t g = 0; g < scene.meshes.size(); ++g) {
+    const Mesh& mesh = scene.meshes[g];
+    MeshShading& out = meshes_[g];
+    out.triangles = mesh.triangles;
+    out.normals = mesh.normals;
+    out.uvs = mesh.uvs;
+    out.material = mesh.material;
+    out.instance_id = mesh.instance_id;
+    out.semantic = static_cast<uint16_t>(mesh.semantic);
+    for (const auto& c : mesh.colors) {
+      out.colors.emplace_back(shading::SrgbByteToLinear(c[0]), shading::SrgbByteToLinear(c[1]),
+                              shading::SrgbByteToLinear(c[2]));
+    }
+    out.face_normals.reserve(mesh.triangles.size());
+    out.uv_per_metre.reserve(mesh.triangles.size());
+    for (const Eigen::Vector3i& tri : mesh.triangles) {
+      const Eigen::Vector3f& a = mesh.positions[tri[0]];
+      const Eigen::Vector3f cross = (mesh.positions[tri[1]] - a).cross(mesh.positions[tri[2]] - a);
+      const float double_area = cross.norm();
+      out.face_normals.push_back(double_area > 0.f ? Eigen::Vector3f(cross / double_area)
+                                                   : Eigen::Vector3f::UnitZ());
+      float scale = 0.f;
+      if (!mesh.uvs.empty() && double_area > 0.f) {
+        const Eigen::Vector2f e1 = mesh.uvs[tri[1]] - mesh.uvs[tri[0]],
+                              e2 = mesh.uvs[tri[2]] - mesh.uvs[tri[0]];
+        scale = std::sqrt(std::abs(e1.x() * e2.y() - e1.y() * e2.x()) / double_area);
+      }
+      out.uv_per_metre.push_back(scale);
+    }
+    // Vertex normals that only repeat the face normals (boxes, walls) are
+    // dropped, so those hits skip the interpolation and its memory reads.
+    bool smooth = false;
+    for (size_t t = 0; t < mesh.triangles.size() && !mesh.normals.empty() && !smooth; ++t) {
+      for (int k = 0; k < 3; ++k)
+        smooth |= (mesh.normals[mesh.triangles[t][k]] - out.face_normals[t]).norm() > 1e-4f;
+    }
+    if (!smooth) out.normals.clear();
+    if (mesh.triangles.empty()) continue;
+
+    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+      for (int k = 0; k < 3; ++k) vertices[3 * i + k] = mesh.positions[i][k];
+    }
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
+    }
+    const bool emissive = materials_[mesh.material].emission.maxCoeff() > 0.f;
+    rtcSetGeometryMask(geometry, emissive ? kMaskCamera : kMaskCamera | kMaskOccluder);
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometryByID(scene_, geometry, static_cast<unsigned>(g));
+    rtcReleaseGeometry(geometry);
+  }
+  rtcCommitScene(scene_);
+  if (const RTCError error = rtcGetDeviceError(device_); error != RTC_ERROR_NONE) {
+    rtcReleaseScene(scene_);
+    rtcReleaseDevice(device_);
+    throw std::runtime_error("embree: scene upload failed (error " + std::to_string(error) + ")");
+  }
+  if (options_.light_culling && !options_.gt_only) {
+    ScopedFlushDenormals flush_denormals;
+    light_grid_ = LightGrid(scene_, kMaskOccluder, lights_, scene.Bounds());
+  }
+}
+
+EmbreeRenderer::~EmbreeRenderer() {
+  rtcReleaseScene(scene_);
+  rtcReleaseDevice(device_);
+}
+
+void EmbreeRenderer::Intersect(const int* valid, RTCRayHit16* packet, bool coherent) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  for (int i = 0; i < kPacket; ++i) packet->hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect16(valid, scene_, &context, packet);
+}
+
+void EmbreeRenderer::Occluded(const int* valid, RTCRay16* packet) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  // Shadow rays of one block towards one light sample are close to parallel.
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcOccluded16(valid, scene_, &context, packet);
+}
+
+Eigen::Vector3f EmbreeRenderer::FacingNormal(const MeshShading& mesh, unsigned prim, float u, float v,
+                                             const Eigen::Vector3f& dir, Eigen::Vector3f* n_geo,
+                                             bool* back_face) const {
+  *n_geo = mesh.face_normals[prim];
+  *back_face = n_geo->dot(dir) > 0.f;
+  if (*back_face) *n_geo = -*n_geo;
+  if (mesh.normals.empty()) return *n_geo;
+  const Eigen::Vector3i& tri = mesh.triangles[prim];
+  Eigen::Vector3f n =
+      (1.f - u - v) * mesh.normals[tri[0]] + u * mesh.normals[tri[1]] + v * mesh.normals[tri[2]];
+  const float norm = n.norm();
+  if (!(norm > 1e-12f)) return *n_geo;
+  n /= norm;
+  return n.dot(*n_geo) < 0.f ? Eigen::Vector3f(-n) : n;
+}
+
+Frame EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camera) {
+  std::string why;
+  if (!camera.IsValid(&why)) throw InputError("camera: " + why);
+  if (!T_world_camera.Matrix().allFinite()) throw InputError("T_world_camera: not finite");
+  if (!table_camera_ || !SameCamera(*table_camera_, camera)) {
+    rays_ = RayTable::Build(camera);
+    table_camera_ = camera;
+  }
+
+  const int width = camera.width, height = camera.height;
+  Frame frame;
+  frame.depth_z = ImageF32(width, height, 1);
+  frame.range = ImageF32(width, height, 1);
+  frame.normal = ImageF32(width, height, 3);
+  frame.instance = ImageU16(width, height, 1);
+  frame.semantic = ImageU16(width, height, 1);
+  if (!options_.gt_only) {
+    frame.rgb_linear = ImageF32(width, height, 3);
+    frame.rgb = ImageRgb8(width, height, 3);
+  }
+
+  FrameContext fc;
+  fc.rays = &rays_;
+  fc.R_world_camera = T_world_camera.rotation().cast<float>();
+  fc.p_world_camera = T_world_camera.translation().cast<float>();
+  fc.frame = &frame;
+
+  const int tile = options_.tile_size;
+  const int tiles_x = (width + tile - 1) / tile, tiles_y = (height + tile - 1) / tile;
+  std::atomic<uint64_t> rays{0}, hits{0}, back_face_hits{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
+    ScopedFlushDenormals flush_denormals;
+    TileStats stats;
+    for (int t = range.begin(); t < range.end(); ++t) {
+      const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
+      const int x1 = std::min(x0 + tile, width), y1 = std::min(y0 + tile, height);
+      for (int by = y0; by < y1; by += kBlock) {
+        for (int bx = x0; bx < x1; bx += kBlock) RenderBlock(fc, bx, by, x1, y1, &stats);
+      }
+    }
+    rays += stats.rays;
+    hits += stats.hits;
+    back_face_hits += stats.back_face_hits;
+  });
+  frame.rays_traced = rays;
+  frame.back_face_fraction = hits > 0 ? static_cast<float>(static_cast<double>(back_face_hits) / hits) : 0.f;
+  return frame;
+}
+
+void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end,
+                                 TileStats* stats) const {
+  const RayTable& table = *fc.rays;
+  Frame& frame = *fc.frame;
+  alignas(64) int valid[kPacket];
+  alignas(64) RTCRayHit16 primary;
+  int lane_x[kPacket], lane_y[kPacket];
+  int valid_count = 0;
+  for (int i = 0; i < kPacket; ++i) {
+    lane_x[i] = bx + i % kBlock;
+    lane_y[i] = by + i / kBlock;
+    const bool inside = lane_x[i] < x_end && lane_y[i] < y_end;
+    valid[i] = inside ? -1 : 0;
+    valid_count += inside;
+    const Eigen::Vector3f d_world = inside
+                                        ? Eigen::Vector3f(fc.R_world_camera * table.at(lane_x[i], lane_y[i]))
+                                        : Eigen::Vector3f::UnitZ();
+    SetRay(&primary.ray, i, fc.p_world_camera, d_world, kInfinity, kMaskCamera | kMaskOccluder);
+  }
+  Intersect(valid, &primary, true);
+  stats->rays += valid_count;
+
+  // Ground truth from the centre rays.
+  for (int i = 0; i < kPacket; ++i) {
+    if (!valid[i] || primary.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+    const int x = lane_x[i], y = lane_y[i];
+    const MeshShading& mesh = meshes_[primary.hit.geomID[i]];
+    const Eigen::Vector3f dir(primary.ray.dir_x[i], primary.ray.dir_y[i], primary.ray.dir_z[i]);
+    Eigen::Vector3f n_geo;
+    bool back_face = false;
+    const Eigen::Vector3f n = FacingNormal(mesh, primary.hit.primID[i], primary.hit.u[i], primary.hit.v[i],
+                                           dir, &n_geo, &back_face);
+    const float t = primary.ray.tfar[i];
+    frame.range.at(x, y) = t;
+    frame.depth_z.at(x, y) = t * table.at(x, y).z();
+    for (int k = 0; k < 3; ++k) frame.normal.at(x, y, k) = n[k];
+    frame.instance.at(x, y) = mesh.instance_id;
+    frame.semantic.at(x, y) = mesh.semantic;
+    ++stats->hits;
+    stats->back_face_hits += back_face;
+  }
+  if (options_.gt_only) return;
+
+  // RGB: spp stratified jittered samples per pixel; with one sample it is the
+  // centre ray, so the ground-truth hits are shaded as they are.
+  const int spp = options_.samples_per_pixel;
+  std::optional<Rng> rngs[kPacket];
+  uint64_t keys[kPacket] = {};
+  float spread[kPacket];
+  Eigen::Vector3f radiance[kPacket];
+  for (int i = 0; i < kPacket; ++i) {
+    radiance[i].setZero();
+    spread[i] = 0.f;
+    if (!valid[i]) continue;
+    const int x = lane_x[i], y = lane_y[i];
+    rngs[i].emplace(PixelRng(options_.seed, static_cast<uint64_t>(y) * table.width + x));
+    keys[i] = rngs[i]->NextU64();
+    // The pixel cone: angle to the neighbouring pixel's ray, shrunk by the
+    // supersampling that averages within the pixel anyway.
+    const int xn = x + 1 < table.width ? x + 1 : std::max(x - 1, 0);
+    spread[i] = (table.at(xn, y) - table.at(x, y)).norm() / std::sqrt(static_cast<float>(spp));
+  }
+  if (spp == 1) {
+    ShadePacket(valid, primary, 0, spread, keys, rngs, radiance, stats);
+  } else {
+    alignas(64) RTCRayHit16 sample_rays;
+    for (int s = 0; s < spp; ++s) {
+      for (int i = 0; i < kPacket; ++i) {
+        Eigen::Vector3f d_world = Eigen::Vector3f::UnitZ();
+        if (valid[i]) {
+          const int x = lane_x[i], y = lane_y[i];
+          const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
+          const Eigen::Vector2f offset =
+              shading::StratifiedPoint(s, spp, ju, jv) - Eigen::Vector2f(0.5f, 0.5f);
+          // Sub-pixel rays from the table's local derivatives, so distortion
+          // needs no per-sample unprojection.
+          const int xl = std::max(x - 1, 0), xr = std::min(x + 1, table.width - 1);
+          const int yu = std::max(y - 1, 0), yd = std::min(y + 1, table.height - 1);
+          const Eigen::Vector3f ddx =
+              (table.at(xr, y) - table.at(xl, y)) / static_cast<float>(std::max(xr - xl, 1));
+          const Eigen::Vector3f ddy =
+              (table.at(x, yd) - table.at(x, yu)) / static_cast<float>(std::max(yd - yu, 1));
+          const Eigen::Vector3f d_camera =
+              (table.at(x, y) + offset.x() * ddx + offset.y() * ddy).normalized();
+          d_world = fc.R_world_camera * d_camera;
+        }
+        SetRay(&sample_rays.ray, i, fc.p_world_camera, d_world, kInfinity, kMaskCamera | kMaskOccluder);
+      }
+      Intersect(valid, &sample_rays, true);
+      stats->rays += valid_count;
+      ShadePacket(valid, sample_rays, s, spread, keys, rngs, radiance, stats);
+    }
+  }
+
+  const float scale = options_.exposure / static_cast<float>(spp);
+  for (int i = 0; i < kPacket; ++i) {
+    if (!valid[i]) continue;
+    const int x = lane_x[i], y = lane_y[i];
+    for (int k = 0; k < 3; ++k) {
+      const float linear = radiance[i][k] * scale;
+      frame.rgb_linear.at(x, y, k) = linear;
+      frame.rgb.at(x, y, k) =
+          shading::LinearToSrgbByte(options_.tone_map ? shading::FilmicToneCurve(linear) : linear);
+    }
+  }
+}
+
+void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
+                                 const uint64_t* keys, std::optional<Rng>* rngs, Eigen::Vector3f* radiance,
+                                 TileStats* stats) const {
+  SurfacePoint points[kPacket];
+  bool lit[kPacket];
+  int lit_count = 0;
+  for (int i = 0; i < kPacket; ++i) {
+    lit[i] = valid[i] && hits.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    if (!lit[i]) continue;
+    ++lit_count;
+    const MeshShading& mesh = meshes_[hits.hit.geomID[i]];
+    const MaterialShading& material = materials_[mesh.material];
+    const unsigned prim = hits.hit.primID[i];
+    const float u = hits.hit.u[i], v = hits.hit.v[i], t = hits.ray.tfar[i];
+    const Eigen::Vector3f dir(hits.ray.dir_x[i], hits.ray.dir_y[i], hits.ray.dir_z[i]);
+    SurfacePoint& sp = points[i];
+    bool back_face = false;
+    sp.n = FacingNormal(mesh, prim, u, v, dir, &sp.n_geo, &back_face);
+    sp.p = Eigen::Vector3f(hits.ray.org_x[i], hits.ray.org_y[i], hits.ray.org_z[i]) + t * dir;
+    sp.wo = -dir;
+    const Eigen::Vector3i& tri = mesh.triangles[prim];
+    const float w = 1.f - u - v;
+    // Vertex colours replace the material colour; the texture multiplies either.
+    Eigen::Vector3f albedo =
+        mesh.colors.empty()
+            ? material.base_color
+            : Eigen::Vector3f(w * mesh.colors[tri[0]] + u * mesh.colors[tri[1]] + v * mesh.colors[tri[2]]);
+    if (material.texture >= 0 && !mesh.uvs.empty()) {
+      const shading::MipTexture& texture = textures_[material.texture];
+      const Eigen::Vector2f uv = w * mesh.uvs[tri[0]] + u * mesh.uvs[tri[1]] + v * mesh.uvs[tri[2]];
+      // Pixel-cone footprint on the surface, in level-0 texels.
+      const float cos_view = std::max(sp.n_geo.dot(sp.wo), kMinFootprintCos);
+      const float texels = t * spread[i] / cos_view * mesh.uv_per_metre[prim] * texture.texels_per_uv();
+      albedo = albedo.cwiseProduct(texture.Sample(uv, std::log2(std::max(texels, 1e-8f))));
+    }
+    sp.surface = shading::MakeSurface(albedo, material.roughness, material.specular);
+    sp.emission = material.emission;
+  }
+  if (lit_count == 0) return;
+
+  alignas(64) int ray_valid[kPacket];
+  alignas(64) RTCRay16 shadow;
+  Eigen::Vector3f contribution[kPacket];
+
+  // Per-pixel sample budgets are spread over the camera samples: each takes
+  // ceil(budget / spp) of budget-rounded-up strata.
+  const int spp = options_.samples_per_pixel;
+  const auto per_sample = [spp](int per_pixel) { return (per_pixel + spp - 1) / spp; };
+
+  // Ambient occlusion: the share of cosine-weighted rays that escape within
+  // ao_distance scales the ambient term.
+  float visibility[kPacket];
+  std::fill(visibility, visibility + kPacket, 1.f);
+  if (options_.ao_samples > 0) {
+    const int m = per_sample(options_.ao_samples), total = m * spp;
+    const uint64_t stream = lights_.size();
+    int open[kPacket] = {};
+    for (int j = 0; j < m; ++j) {
+      int count = 0;
+      for (int i = 0; i < kPacket; ++i) {
+        ray_valid[i] = 0;
+        Eigen::Vector3f origin = Eigen::Vector3f::Zero(), dir = Eigen::Vector3f::UnitZ();
+        if (lit[i]) {
+          const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
+          const Eigen::Vector2f st =
+              shading::StratifiedPoint(Stratum(keys[i], stream, sample, m, total, j), total, ju, jv);
+          dir = shading::CosineHemisphere(points[i].n_geo, st.x(), st.y());
+          origin = points[i].p + kRayOffset * points[i].n_geo;
+          ray_valid[i] = -1;
+          ++count;
+        }
+        SetRay(&shadow, i, origin, dir, options_.ao_distance, kMaskOccluder);
+      }
+      Occluded(ray_valid, &shadow);
+      stats->rays += count;
+      for (int i = 0; i < kPacket; ++i) open[i] += ray_valid[i] && shadow.tfar[i] >= 0.f;
+    }
+    for (int i = 0; i < kPacket; ++i) visibility[i] = static_cast<float>(open[i]) / static_cast<float>(m);
+  }
+  for (int i = 0; i < kPacket; ++i) {
+    if (!lit[i]) continue;
+    // Uniform ambient radiance A over the hemisphere reflects albedo * A.
+    radiance[i] += points[i].emission + (ambient_ * visibility[i]) * points[i].surface.albedo;
+  }
+
+  // Direct light with shadow rays, one packet per light sample, for the
+  // lights the visibility grid lets through at each lane's point.
+  uint64_t light_masks[kPacket];
+  uint64_t any_light = 0;
+  for (int i = 0; i < kPacket; ++i) {
+    light_masks[i] = lit[i] ? light_grid_.Mask(points[i].p + kRayOffset * points[i].n_geo) : 0;
+    any_light |= light_masks[i];
+  }
+  for (size_t l = 0; l < lights_.size(); ++l) {
+    if (!((any_light >> l) & 1)) continue;
+    const shading::LightShape& light = lights_[l];
+    // One sample = the light's centre: a hard, noise-free shadow.
+    const bool soft = light.type == Light::Type::kArea && options_.area_light_samples > 1;
+    const int m = soft ? per_sample(options_.area_light_samples) : 1, total = m * spp;
+    const float weight = 1.f / static_cast<float>(m);
+    for (int j = 0; j < m; ++j) {
+      int count = 0;
+      for (int i = 0; i < kPacket; ++i) {
+        ray_valid[i] = 0;
+        Eigen::Vector3f origin = Eigen::Vector3f::Zero(), dir = Eigen::Vector3f::UnitZ();
+        float tfar = 0.f;
+        if ((light_masks[i] >> l) & 1) {
+          Eigen::Vector2f st(0.5f, 0.5f);
+          if (soft) {
+            const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
+            st = shading::StratifiedPoint(Stratum(keys[i], l, sample, m, total, j), total, ju, jv);
+          }
+          const SurfacePoint& sp = points[i];
+          const shading::LightSample ls = shading::SampleLight(light, sp.p, st.x(), st.y());
+          if (sp.n_geo.dot(ls.wi) > 0.f && sp.n.dot(ls.wi) > 0.f && ls.irradiance.maxCoeff() > 0.f) {
+            contribution[i] = weight * ls.irradiance;
+            origin = sp.p + kRayOffset * sp.n_geo;
+            dir = ls.wi;
+            tfar = std::isfinite(ls.distance) ? ls.distance * (1.f - 1e-4f) - kRayOffset : kInfinity;
+            ray_valid[i] = -1;
+            ++count;
+          }
+        }
+        SetRay(&shadow, i, origin, dir, tfar, kMaskOccluder);
+      }
+      if (count == 0) continue;
+      Occluded(ray_valid, &shadow);
+      stats->rays += count;
+      // The BRDF only for the lanes the light reaches.
+      for (int i = 0; i < kPacket; ++i) {
+        if (!ray_valid[i] || shadow.tfar[i] < 0.f) continue;
+        const Eigen::Vector3f wi(shadow.dir_x[i], shadow.dir_y[i], shadow.dir_z[i]);
+        const SurfacePoint& sp = points[i];
+        radiance[i] += shading::BrdfCos(sp.surface, sp.n, sp.wo, wi).cwiseProduct(contribution[i]);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<Renderer> CreateEmbreeRenderer(const Scene& scene, const RenderOptions& options) {
+  return std::make_unique<EmbreeRenderer>(scene, options);
+}
+
+}  // namespace simslam

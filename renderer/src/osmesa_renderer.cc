@@ -1,0 +1,516 @@
+// The "osmesa" backend: an OpenGL rasterizer (OSMesa / llvmpipe, no GPU
+// needed), an independent second renderer that cross-checks the Embree ray
+// tracer's geometry and renders fast previews.
+//
+// - Projection: pinhole intrinsics go straight into the clip matrix with
+//   OpenCV camera axes (no GL axis flip in the view matrix): window x = u +
+//   0.5, window y = v + 0.5, so GL samples pixel centres at integer OpenCV
+//   coordinates and glReadPixels row 0 is image row 0 (no flip on readback).
+// - Distorted cameras are rejected with an InputError: a rasterizer cannot
+//   bend rays per pixel. Render them with embree.
+// - depth_z is the perspective-correct interpolated camera-frame z written
+//   to a float target, so it carries no depth-buffer quantisation. The 24-bit
+//   depth buffer only resolves visibility: with near = kNearPlane and far >>
+//   near its step is z^2 / (near * 2^24), 0.03 mm at 5 m, so surfaces 1 mm
+//   apart (a picture on a wall) never fight. Geometry nearer than kNearPlane
+//   is clipped (embree would see it).
+// - Ids and normals come from the same pass (multiple render targets: an
+//   RGBA16UI target read back exactly, an RGBA32F target for normal + depth).
+//   Front faces are the right-handed ones seen from the camera (clockwise in
+//   the y-mirrored window); normals turn towards the camera as in embree.
+// - RGB: Lambert + normalised Blinn-Phong from every scene light (area
+//   lights as a one-sided point at their centre; no shadows, no AO), plus
+//   Scene::ambient * albedo and emission, times exposure, then the shared
+//   ToneMapToSrgb8. The lit pass runs after the ground-truth pass with an
+//   equal-depth test, so each visible fragment is shaded once whatever the
+//   overdraw. samples_per_pixel > 1 renders RGB with that many MSAA samples
+//   (capped by GL_MAX_SAMPLES) after a depth-only pass; area_light_samples,
+//   ao_*, tile_size and seed do not apply (the output is deterministic), and
+//   Frame::rays_traced stays 0. gt_only skips the lighting.
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "backends.h"
+#include "gl_context.h"
+#include "osmesa_shaders.h"
+#include "simslam/core/error.h"
+#include "simslam/renderer/sensor.h"
+
+namespace simslam {
+namespace {
+
+constexpr double kNearPlane = 0.05;  // metres; see the file comment for the depth step it gives
+constexpr double kFarPlane = 100.0;  // metres; beyond any indoor scene
+
+// One interleaved vertex as the shaders read it.
+struct OsmesaVertex {
+  float position[3];
+  float normal[3];
+  float uv[2];
+  float color[3];  // linear; (1, 1, 1) without vertex colours
+};
+
+struct GpuMesh {
+  GLuint vao = 0;
+  GLuint vertex_buffer = 0;
+  GLuint index_buffer = 0;
+  GLsizei index_count = 0;
+  int material = 0;
+  bool has_uvs = false;    // a texture without uvs is not applied, as in embree
+  GLuint ids[2] = {0, 0};  // instance id, semantic class
+};
+
+// Framebuffers for one image size: the single-sample MRT target and, for
+// supersampled RGB, a multisampled colour target resolved into it.
+struct Targets {
+  int width = 0;
+  int height = 0;
+  int samples = 1;
+  GLuint fbo = 0;
+  GLuint renderbuffers[4] = {0, 0, 0, 0};  // colour attachments by output location, then depth
+  GLuint msaa_fbo = 0;
+  GLuint msaa_renderbuffers[2] = {0, 0};  // radiance (attachment kRadianceOutput), depth
+};
+
+float SrgbToLinear(uint8_t value) {
+  const float c = value / 255.0f;
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+// Vertices of one mesh; meshes without normals are un-indexed so each
+// triangle gets its geometric normal (flat shading, as a ray tracer's Ng).
+void BuildVertices(const Mesh& mesh, std::vector<OsmesaVertex>* vertices, std::vector<uint32_t>* indices) {
+  auto make_vertex = [&](int i) {
+    OsmesaVertex v{};
+    for (int k = 0; k < 3; ++k) v.position[k] = mesh.positions[i][k];
+    if (!mesh.normals.empty()) {
+      for (int k = 0; k < 3; ++k) v.normal[k] = mesh.normals[i][k];
+    }
+    if (!mesh.uvs.empty()) {
+      v.uv[0] = mesh.uvs[i].x();
+      v.uv[1] = mesh.uvs[i].y();
+    }
+    for (int k = 0; k < 3; ++k) v.color[k] = mesh.colors.empty() ? 1.0f : SrgbToLinear(mesh.colors[i][k]);
+    return v;
+  };
+  if (!mesh.normals.empty()) {
+    for (size_t i = 0; i < mesh.positions.size(); ++i) vertices->push_back(make_vertex(static_cast<int>(i)));
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      for (int k = 0; k < 3; ++k) indices->push_back(static_cast<uint32_t>(t[k]));
+    }
+    return;
+  }
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3f n = (mesh.positions[t[1]] - mesh.positions[t[0]])
+                                  .cross(mesh.positions[t[2]] - mesh.positions[t[0]])
+                                  .normalized();
+    for (int k = 0; k < 3; ++k) {
+      OsmesaVertex v = make_vertex(t[k]);
+      for (int j = 0; j < 3; ++j) v.normal[j] = n[j];
+      indices->push_back(static_cast<uint32_t>(vertices->size()));
+      vertices->push_back(v);
+    }
+  }
+}
+
+// Normalised Blinn-Phong exponent equivalent to a Beckmann roughness alpha =
+// roughness^2, capped where the lobe is narrower than a pixel anyway.
+float Shininess(float roughness) {
+  const float alpha = std::max(roughness * roughness, 1e-3f);
+  return std::min(2.0f / (alpha * alpha) - 2.0f, 1e4f);
+}
+
+// Clip coordinates from OpenCV camera coordinates (x right, y down, z
+// forward): x_ndc = 2 (u + 0.5) / W - 1 with u = fx X / Z + cx, likewise y
+// (so NDC y = -1 is the top image row), and GL's [-1, 1] depth over [near, far].
+Eigen::Matrix4f ClipFromCamera(const CameraModel& camera) {
+  const double w = camera.width;
+  const double h = camera.height;
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+  P(0, 0) = 2.0 * camera.fx / w;
+  P(0, 2) = 2.0 * (camera.cx + 0.5) / w - 1.0;
+  P(1, 1) = 2.0 * camera.fy / h;
+  P(1, 2) = 2.0 * (camera.cy + 0.5) / h - 1.0;
+  P(2, 2) = (kFarPlane + kNearPlane) / (kFarPlane - kNearPlane);
+  P(2, 3) = -2.0 * kFarPlane * kNearPlane / (kFarPlane - kNearPlane);
+  P(3, 2) = 1.0;
+  return P.cast<float>();
+}
+
+bool SameIntrinsics(const CameraModel& a, const CameraModel& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx &&
+         a.cy == b.cy;
+}
+
+class OsmesaRenderer final : public Renderer {
+ public:
+  // GL objects are not deleted one by one: destroying the context frees them.
+  OsmesaRenderer(const Scene& scene, const RenderOptions& options);
+  Frame Render(const CameraModel& camera, const SE3d& T_world_camera) override;
+  std::string name() const override { return "osmesa"; }
+
+ private:
+  void UploadScene(const Scene& scene);
+  void SetLightUniforms(const Scene& scene);
+  void EnsureTargets(int width, int height);
+  void DeleteTargets();
+  void DrawMeshes(GLuint program, bool bind_materials);
+  void ReadBack(const CameraModel& camera, Frame* frame);
+
+  RenderOptions options_;
+  float ambient_ = 0.0f;
+  std::vector<Material> materials_;
+  std::mutex mutex_;  // one thread at a time in the (per-thread current) context
+  GlContext context_;
+  GLuint gt_program_ = 0;     // ground truth, and the depth pre-pass for colour
+  GLuint color_program_ = 0;  // radiance, shading only the visible fragments
+  std::vector<GpuMesh> meshes_;
+  std::vector<GLuint> textures_;
+  Targets targets_;
+  int max_samples_ = 1;
+  std::vector<float> radiance_readback_, normal_depth_readback_;  // RGBA per pixel
+  std::vector<uint16_t> ids_readback_;
+  CameraModel ray_camera_;  // the camera rays_ was built for
+  RayTable rays_;
+};
+
+OsmesaRenderer::OsmesaRenderer(const Scene& scene, const RenderOptions& options)
+    : options_(options), ambient_(scene.ambient), materials_(scene.materials) {
+  if (scene.lights.size() > static_cast<size_t>(kMaxOsmesaLights)) {
+    throw InputError("renderer 'osmesa': scene '" + scene.name + "' has " +
+                     std::to_string(scene.lights.size()) + " lights, at most " +
+                     std::to_string(kMaxOsmesaLights) + " are supported");
+  }
+  std::lock_guard lock(mutex_);
+  context_.MakeCurrent();
+  gt_program_ = BuildOsmesaProgram(false, true, 0);
+  color_program_ = BuildOsmesaProgram(true, false, static_cast<int>(scene.lights.size()));
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples_);
+  UploadScene(scene);
+  SetLightUniforms(scene);
+  glEnable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);  // meshes are two-sided, as for the ray tracer
+  glFrontFace(GL_CW);       // the clip matrix mirrors y, see the file comment
+}
+
+void OsmesaRenderer::UploadScene(const Scene& scene) {
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  for (const Texture& texture : scene.textures) {
+    GLuint id = 0;
+    glGenTextures(1, &id);
+    glBindTexture(GL_TEXTURE_2D, id);
+    // GL_SRGB8 decodes to linear before filtering and mipmapping, which is
+    // what averaging light requires.
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8, texture.image.width, texture.image.height, 0, GL_RGB,
+                 GL_UNSIGNED_BYTE, texture.image.data.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    textures_.push_back(id);
+  }
+  std::vector<OsmesaVertex> vertices;
+  std::vector<uint32_t> indices;
+  for (const Mesh& mesh : scene.meshes) {
+    if (mesh.triangles.empty()) continue;
+    vertices.clear();
+    indices.clear();
+    BuildVertices(mesh, &vertices, &indices);
+    GpuMesh gpu;
+    gpu.index_count = static_cast<GLsizei>(indices.size());
+    gpu.material = mesh.material;
+    gpu.has_uvs = !mesh.uvs.empty();
+    gpu.ids[0] = mesh.instance_id;
+    gpu.ids[1] = static_cast<GLuint>(mesh.semantic);
+    glGenVertexArrays(1, &gpu.vao);
+    glBindVertexArray(gpu.vao);
+    glGenBuffers(1, &gpu.vertex_buffer);
+    glBindBuffer(GL_ARRAY_BUFFER, gpu.vertex_buffer);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(OsmesaVertex)),
+                 vertices.data(), GL_STATIC_DRAW);
+    glGenBuffers(1, &gpu.index_buffer);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu.index_buffer);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+                 indices.data(), GL_STATIC_DRAW);
+    auto attribute = [](GLuint location, int size, size_t offset) {
+      glEnableVertexAttribArray(location);
+      glVertexAttribPointer(location, size, GL_FLOAT, GL_FALSE, sizeof(OsmesaVertex),
+                            reinterpret_cast<const void*>(offset));
+    };
+    attribute(kPositionAttribute, 3, offsetof(OsmesaVertex, position));
+    attribute(kNormalAttribute, 3, offsetof(OsmesaVertex, normal));
+    attribute(kUvAttribute, 2, offsetof(OsmesaVertex, uv));
+    attribute(kColorAttribute, 3, offsetof(OsmesaVertex, color));
+    meshes_.push_back(gpu);
+  }
+  glBindVertexArray(0);
+}
+
+void OsmesaRenderer::SetLightUniforms(const Scene& scene) {
+  // See the shader for the encoding; falloffs follow shading::SampleLight.
+  std::vector<Eigen::Vector4f> position;
+  std::vector<Eigen::Vector3f> axis, power, cone;
+  for (const Light& light : scene.lights) {
+    const Eigen::Vector3f direction = light.direction.normalized();
+    Eigen::Vector3f rgb = light.color * light.intensity;
+    Eigen::Vector3f falloff(-2.0f, 1.0f, 0.0f);  // clamp((cos + 2) * 1) = 1: no falloff
+    switch (light.type) {
+      case Light::Type::kPoint:
+        break;
+      case Light::Type::kSpot: {
+        const float cos_inner = std::cos(light.spot_inner_rad), cos_outer = std::cos(light.spot_outer_rad);
+        falloff = {cos_outer, 1.0f / std::max(cos_inner - cos_outer, 1e-6f), 1.0f};
+        break;
+      }
+      case Light::Type::kArea:
+        rgb *= 4.0f * light.area_u.cross(light.area_v).norm();  // radiance * area of centre +- u +- v
+        falloff = {0.0f, 1.0f, 0.0f};                           // one-sided cosine
+        break;
+      case Light::Type::kSun:
+        break;
+    }
+    if (light.type == Light::Type::kSun) {
+      position.emplace_back(-direction.x(), -direction.y(), -direction.z(), 0.0f);
+    } else {
+      position.emplace_back(light.position.x(), light.position.y(), light.position.z(), 1.0f);
+    }
+    axis.push_back(direction);
+    power.push_back(rgb);
+    cone.push_back(falloff);
+  }
+  glUseProgram(color_program_);
+  const auto count = static_cast<GLsizei>(position.size());
+  if (count > 0) {
+    glUniform4fv(glGetUniformLocation(color_program_, "light_position"), count, position[0].data());
+    glUniform3fv(glGetUniformLocation(color_program_, "light_axis"), count, axis[0].data());
+    glUniform3fv(glGetUniformLocation(color_program_, "light_power"), count, power[0].data());
+    glUniform3fv(glGetUniformLocation(color_program_, "light_cone"), count, cone[0].data());
+  }
+  glUniform1f(glGetUniformLocation(color_program_, "ambient"), ambient_);
+  glUniform1f(glGetUniformLocation(color_program_, "exposure"), options_.exposure);
+  glUniform1i(glGetUniformLocation(color_program_, "albedo_texture"), 0);
+}
+
+void OsmesaRenderer::DeleteTargets() {
+  glDeleteFramebuffers(1, &targets_.fbo);
+  glDeleteRenderbuffers(4, targets_.renderbuffers);
+  glDeleteFramebuffers(1, &targets_.msaa_fbo);
+  glDeleteRenderbuffers(2, targets_.msaa_renderbuffers);
+  targets_ = Targets{};
+}
+
+void OsmesaRenderer::EnsureTargets(int width, int height) {
+  const int samples = std::clamp(options_.samples_per_pixel, 1, std::max(max_samples_, 1));
+  if (targets_.width == width && targets_.height == height && targets_.samples == samples) return;
+  DeleteTargets();
+  targets_.width = width;
+  targets_.height = height;
+  targets_.samples = samples;
+  GLenum formats[4];
+  formats[kRadianceOutput] = GL_RGBA32F;
+  formats[kNormalDepthOutput] = GL_RGBA32F;
+  formats[kIdsOutput] = GL_RGBA16UI;
+  formats[3] = GL_DEPTH_COMPONENT24;
+  glGenFramebuffers(1, &targets_.fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, targets_.fbo);
+  glGenRenderbuffers(4, targets_.renderbuffers);
+  for (int i = 0; i < 4; ++i) {
+    glBindRenderbuffer(GL_RENDERBUFFER, targets_.renderbuffers[i]);
+    glRenderbufferStorage(GL_RENDERBUFFER, formats[i], width, height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, i < 3 ? GL_COLOR_ATTACHMENT0 + i : GL_DEPTH_ATTACHMENT,
+                              GL_RENDERBUFFER, targets_.renderbuffers[i]);
+  }
+  SIMSLAM_CHECK(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
+  if (samples > 1) {
+    glGenFramebuffers(1, &targets_.msaa_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, targets_.msaa_fbo);
+    glGenRenderbuffers(2, targets_.msaa_renderbuffers);
+    glBindRenderbuffer(GL_RENDERBUFFER, targets_.msaa_renderbuffers[0]);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA32F, width, height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                              targets_.msaa_renderbuffers[0]);
+    glBindRenderbuffer(GL_RENDERBUFFER, targets_.msaa_renderbuffers[1]);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width, height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                              targets_.msaa_renderbuffers[1]);
+    SIMSLAM_CHECK(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
+  }
+}
+
+void OsmesaRenderer::DrawMeshes(GLuint program, bool bind_materials) {
+  glUseProgram(program);
+  const GLint ids_location = glGetUniformLocation(program, "ids");
+  const GLint base_color = glGetUniformLocation(program, "base_color");
+  const GLint emission = glGetUniformLocation(program, "emission");
+  const GLint specular_scale = glGetUniformLocation(program, "specular_scale");
+  const GLint shininess = glGetUniformLocation(program, "shininess");
+  const GLint has_texture = glGetUniformLocation(program, "has_texture");
+  for (const GpuMesh& mesh : meshes_) {
+    if (ids_location >= 0) glUniform2ui(ids_location, mesh.ids[0], mesh.ids[1]);
+    if (bind_materials) {
+      const Material& material = materials_[mesh.material];
+      glUniform3fv(base_color, 1, material.base_color.data());
+      glUniform3fv(emission, 1, material.emission.data());
+      const float exponent = Shininess(material.roughness);
+      glUniform1f(specular_scale, material.specular * (exponent + 8.0f) / (8.0f * std::numbers::pi_v<float>));
+      glUniform1f(shininess, exponent);
+      const bool textured = material.texture >= 0 && mesh.has_uvs;
+      glUniform1i(has_texture, textured);
+      if (textured) glBindTexture(GL_TEXTURE_2D, textures_[material.texture]);
+    }
+    glBindVertexArray(mesh.vao);
+    glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+  }
+  glBindVertexArray(0);
+}
+
+Frame OsmesaRenderer::Render(const CameraModel& camera, const SE3d& T_world_camera) {
+  std::string why;
+  if (!camera.IsValid(&why)) throw InputError("renderer 'osmesa': camera: " + why);
+  if (camera.distortion != DistortionModel::kNone) {
+    throw InputError(std::string("renderer 'osmesa': distortion '") + DistortionModelName(camera.distortion) +
+                     "' is not supported by the rasterizer; use renderer 'embree'");
+  }
+  if (!T_world_camera.Matrix().allFinite()) throw InputError("renderer 'osmesa': T_world_camera: not finite");
+  std::lock_guard lock(mutex_);
+  context_.MakeCurrent();
+  EnsureTargets(camera.width, camera.height);
+  if (rays_.directions.empty() || !SameIntrinsics(ray_camera_, camera)) {
+    rays_ = RayTable::Build(camera);
+    ray_camera_ = camera;
+  }
+
+  const Eigen::Matrix4f T_camera_world = T_world_camera.Inverse().Matrix().cast<float>();
+  const Eigen::Matrix4f clip_from_camera = ClipFromCamera(camera);
+  const Eigen::Vector3f camera_position_world = T_world_camera.translation().cast<float>();
+  const bool with_color = !options_.gt_only;
+  const bool supersample = with_color && targets_.samples > 1;
+  for (GLuint program : {gt_program_, color_program_}) {
+    glUseProgram(program);
+    glUniformMatrix4fv(glGetUniformLocation(program, "T_camera_world"), 1, GL_FALSE, T_camera_world.data());
+    glUniformMatrix4fv(glGetUniformLocation(program, "clip_from_camera"), 1, GL_FALSE,
+                       clip_from_camera.data());
+    glUniform3fv(glGetUniformLocation(program, "camera_position_world"), 1, camera_position_world.data());
+  }
+  glViewport(0, 0, camera.width, camera.height);
+  glActiveTexture(GL_TEXTURE0);
+  const float sky_value = ambient_ * options_.exposure;
+  const float sky[4] = {sky_value, sky_value, sky_value, 1.0f};
+  const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  const GLuint zero_ids[4] = {0, 0, 0, 0};
+  const GLenum radiance_buffer = GL_COLOR_ATTACHMENT0 + kRadianceOutput;
+
+  // Ground truth. No-hit pixels keep the clear values: 0 in every channel.
+  glBindFramebuffer(GL_FRAMEBUFFER, targets_.fbo);
+  GLenum gt_buffers[3];
+  gt_buffers[kRadianceOutput] = GL_NONE;
+  gt_buffers[kNormalDepthOutput] = GL_COLOR_ATTACHMENT0 + kNormalDepthOutput;
+  gt_buffers[kIdsOutput] = GL_COLOR_ATTACHMENT0 + kIdsOutput;
+  glDrawBuffers(3, gt_buffers);
+  glClearBufferfv(GL_COLOR, kNormalDepthOutput, zero);
+  glClearBufferuiv(GL_COLOR, kIdsOutput, zero_ids);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  DrawMeshes(gt_program_, false);
+
+  if (with_color) {
+    // The lit shader runs once per visible fragment: the depth of the pass
+    // above (or of a depth-only pass into the MSAA target) is tested for
+    // equality, which invariant gl_Position makes exact. Without it every
+    // overdrawn fragment would be shaded, several times the cost.
+    if (supersample) {
+      glBindFramebuffer(GL_FRAMEBUFFER, targets_.msaa_fbo);
+      glDrawBuffer(GL_NONE);
+      glClear(GL_DEPTH_BUFFER_BIT);
+      DrawMeshes(gt_program_, false);
+    }
+    glDrawBuffers(1, &radiance_buffer);
+    glClearBufferfv(GL_COLOR, 0, sky);  // ambient sky radiance where nothing is hit
+    glDepthFunc(GL_EQUAL);
+    glDepthMask(GL_FALSE);
+    DrawMeshes(color_program_, true);
+    if (supersample) {
+      // Resolve the samples into the single-sample radiance target.
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, targets_.msaa_fbo);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets_.fbo);
+      glDrawBuffers(1, &radiance_buffer);
+      glBlitFramebuffer(0, 0, camera.width, camera.height, 0, 0, camera.width, camera.height,
+                        GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+  }
+  Frame frame;
+  ReadBack(camera, &frame);
+  return frame;
+}
+
+void OsmesaRenderer::ReadBack(const CameraModel& camera, Frame* frame) {
+  const int w = camera.width;
+  const int h = camera.height;
+  const size_t n = static_cast<size_t>(w) * h;
+  const bool with_color = !options_.gt_only;
+  // Kept between frames: fresh buffers would page-fault in every frame.
+  std::vector<float>& radiance = radiance_readback_;
+  std::vector<float>& normal_depth = normal_depth_readback_;
+  std::vector<uint16_t>& ids = ids_readback_;
+  radiance.resize(with_color ? n * 4 : 0);
+  normal_depth.resize(n * 4);
+  ids.resize(n * 4);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets_.fbo);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  if (with_color) {
+    glReadBuffer(GL_COLOR_ATTACHMENT0 + kRadianceOutput);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, radiance.data());
+  }
+  glReadBuffer(GL_COLOR_ATTACHMENT0 + kNormalDepthOutput);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, normal_depth.data());
+  glReadBuffer(GL_COLOR_ATTACHMENT0 + kIdsOutput);
+  glReadPixels(0, 0, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_SHORT, ids.data());
+
+  if (with_color) frame->rgb_linear = ImageF32(w, h, 3);
+  frame->depth_z = ImageF32(w, h, 1);
+  frame->range = ImageF32(w, h, 1);
+  frame->normal = ImageF32(w, h, 3);
+  frame->instance = ImageU16(w, h, 1);
+  frame->semantic = ImageU16(w, h, 1);
+  std::vector<int> row_hits(h, 0), row_back_faces(h, 0);
+  tbb::parallel_for(0, h, [&](int y) {
+    for (size_t i = static_cast<size_t>(y) * w; i < static_cast<size_t>(y + 1) * w; ++i) {
+      if (with_color) {
+        for (int k = 0; k < 3; ++k) frame->rgb_linear.data[i * 3 + k] = radiance[i * 4 + k];
+      }
+      const float depth_z = normal_depth[i * 4 + 3];
+      if (depth_z <= 0.0f) continue;  // cleared: no hit, every channel stays 0
+      for (int k = 0; k < 3; ++k) frame->normal.data[i * 3 + k] = normal_depth[i * 4 + k];
+      frame->depth_z.data[i] = depth_z;
+      frame->range.data[i] = depth_z / rays_.z_over_range[i];
+      frame->instance.data[i] = ids[i * 4];
+      frame->semantic.data[i] = ids[i * 4 + 1];
+      ++row_hits[y];
+      row_back_faces[y] += ids[i * 4 + 2];
+    }
+  });
+  long hits = 0, back_faces = 0;
+  for (int y = 0; y < h; ++y) hits += row_hits[y], back_faces += row_back_faces[y];
+  frame->back_face_fraction = hits > 0 ? static_cast<float>(back_faces) / static_cast<float>(hits) : 0.0f;
+  if (with_color) frame->rgb = ToneMapToSrgb8(frame->rgb_linear, options_.tone_map);
+}
+
+}  // namespace
+
+std::unique_ptr<Renderer> CreateOsmesaRenderer(const Scene& scene, const RenderOptions& options) {
+  return std::make_unique<OsmesaRenderer>(scene, options);
+}
+
+}  // namespace simslam

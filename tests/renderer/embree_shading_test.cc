@@ -1,0 +1,212 @@
+// RGB of the Embree backend against known answers: the radiance of a lit
+// Lambertian plane, emission, texture mip selection by distance, the sRGB
+// and tone curves, and soft shadows from area lights.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "../../renderer/src/shading.h"
+#include "embree_test_scenes.h"
+#include "simslam/core/pose.h"
+#include "simslam/renderer/renderer.h"
+
+namespace simslam {
+namespace {
+
+using testing::EmptyScene;
+using testing::Matte;
+using testing::Quad;
+using testing::SmallCamera;
+
+constexpr double kRadianceRelTol = 1e-4;  // float shading arithmetic
+// Jittered supersamples see the cos^3 falloff across the pixel:
+// 1.5 * (0.5 px / fx)^2 = 2.3e-4 at fx = 40.
+constexpr double kSupersampleRelTol = 5e-4;
+constexpr double kCurveTol = 1e-5;  // float evaluation of the transfer curves
+
+// The camera at the origin looking along +x at a wall 2 m away (front face
+// towards the camera) of the given material.
+Scene WallScene(const Material& material) {
+  Scene scene = EmptyScene();
+  scene.materials.push_back(material);
+  scene.meshes.push_back(Quad({2.f, 0.f, 0.f}, {0.f, -1.f, 0.f}, {0.f, 0.f, 1.f}, 50.f, 0, 1));
+  return scene;
+}
+SE3d FacingWallPose() { return LookAt({0.0, 0.0, 0.0}, {2.0, 0.0, 0.0}); }
+
+// Convention: Lambert diffuse is albedo / pi and a point light of intensity I
+// delivers irradiance I cos / d^2, so the on-axis pixel reads
+// exposure * albedo / pi * I / d^2.
+TEST(EmbreeShadingTest, PointLightOnLambertianPlaneGivesAlbedoOverPiTimesIOverDSquared) {
+  const float albedo = 0.5f, intensity = 10.f, distance = 2.f, exposure = 1.5f;
+  Scene scene = WallScene(Matte({albedo, albedo, albedo}));
+  Light light;
+  light.type = Light::Type::kPoint;
+  light.position = Eigen::Vector3f::Zero();
+  light.intensity = intensity;
+  scene.lights.push_back(light);
+  const double expected = exposure * albedo / std::numbers::pi * intensity / (distance * distance);
+  for (const char* preset : {"fast", "quality"}) {
+    RenderOptions options = RenderOptions::Preset(preset);
+    options.exposure = exposure;
+    const Frame frame = CreateRenderer("embree", scene, options)->Render(SmallCamera(), FacingWallPose());
+    const double tol = (options.samples_per_pixel == 1 ? kRadianceRelTol : kSupersampleRelTol) * expected;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(frame.rgb_linear.at(32, 24, k), expected, tol) << preset;
+    const uint8_t srgb = shading::LinearToSrgbByte(shading::FilmicToneCurve(frame.rgb_linear.at(32, 24, 0)));
+    EXPECT_EQ(frame.rgb.at(32, 24, 0), srgb);
+  }
+}
+
+TEST(EmbreeShadingTest, EmissionAndAmbientAddUp) {
+  Material material = Matte({0.4f, 0.5f, 0.6f});
+  material.emission = {0.3f, 0.2f, 0.1f};
+  Scene scene = WallScene(material);
+  scene.ambient = 0.5f;
+  // Open space in front of the wall: ambient occlusion rays all escape.
+  const Frame frame = CreateRenderer("embree", scene, RenderOptions::Preset("quality"))
+                          ->Render(SmallCamera(), FacingWallPose());
+  const Eigen::Vector3f expected = material.emission + scene.ambient * material.base_color;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(frame.rgb_linear.at(10, 40, k), expected[k], kRadianceRelTol);
+}
+
+TEST(EmbreeShadingTest, ToneAndSrgbCurvesHitKnownValues) {
+  EXPECT_EQ(shading::FilmicToneCurve(0.f), 0.f);
+  EXPECT_NEAR(shading::FilmicToneCurve(1.f), 2.54 / 3.16, kCurveTol);
+  EXPECT_NEAR(shading::FilmicToneCurve(0.18f),
+              0.18 * (2.51 * 0.18 + 0.03) / (0.18 * (2.43 * 0.18 + 0.59) + 0.14), kCurveTol);
+  EXPECT_EQ(shading::FilmicToneCurve(100.f), 1.f);
+  EXPECT_NEAR(shading::LinearToSrgb(0.5f), 0.735357, kCurveTol);
+  EXPECT_NEAR(shading::LinearToSrgb(0.001f), 0.01292, kCurveTol);
+  EXPECT_NEAR(shading::SrgbToLinear(0.5f), 0.214041, kCurveTol);
+  EXPECT_NEAR(shading::SrgbToLinear(0.02f), 0.02 / 12.92, kCurveTol);
+  EXPECT_EQ(shading::LinearToSrgbByte(0.5f), 188);
+  EXPECT_EQ(shading::LinearToSrgbByte(0.2f), 124);
+  EXPECT_EQ(shading::LinearToSrgbByte(-1.f), 0);
+  EXPECT_EQ(shading::LinearToSrgbByte(std::nanf("")), 0);
+  EXPECT_EQ(shading::LinearToSrgbByte(2.f), 255);
+  // Decoding then encoding every 8-bit value gives it back.
+  for (int b = 0; b < 256; ++b) {
+    EXPECT_EQ(shading::LinearToSrgbByte(shading::SrgbByteToLinear(static_cast<uint8_t>(b))), b);
+  }
+}
+
+TEST(EmbreeShadingTest, ToneMapOffClampsLinearValues) {
+  Scene scene = WallScene(Matte({0.5f, 0.5f, 0.5f}));
+  scene.ambient = 4.f;  // radiance 2: clipped to white without the curve
+  RenderOptions options = RenderOptions::Preset("fast");
+  options.tone_map = false;
+  const Frame frame = CreateRenderer("embree", scene, options)->Render(SmallCamera(), FacingWallPose());
+  EXPECT_EQ(frame.rgb.at(5, 5, 0), 255);
+  scene.ambient = 0.4f;  // radiance 0.2 -> sRGB 124 with no curve
+  const Frame dim = CreateRenderer("embree", scene, options)->Render(SmallCamera(), FacingWallPose());
+  EXPECT_EQ(dim.rgb.at(5, 5, 0), 124);
+}
+
+// A one-texel black/white checkerboard under pure ambient light: near, each
+// pixel resolves texels; far, the mip chain averages them to the linear mean
+// 0.5 (averaging sRGB codes would give 0.21, and point-sampling level 0 would
+// alias with the near image's variance).
+TEST(EmbreeShadingTest, MipMapsAverageADistantCheckerboardAndKeepANearOneSharp) {
+  constexpr int kTexels = 64;
+  constexpr double kFarMeanTol = 0.02;
+  constexpr double kFarVarianceMax = 1e-3;
+  // Bilinear magnification of a checker is 0.5 + 0.5 tri(x) tri(y) with
+  // triangle waves in [-1, 1]: variance 0.25 / 9 = 0.028.
+  constexpr double kNearVarianceMin = 0.02;
+  Texture texture;
+  texture.name = "checker";
+  texture.image = ImageRgb8(kTexels, kTexels, 3);
+  for (int y = 0; y < kTexels; ++y) {
+    for (int x = 0; x < kTexels; ++x) {
+      for (int k = 0; k < 3; ++k) texture.image.at(x, y, k) = (x + y) % 2 ? 255 : 0;
+    }
+  }
+  const auto render_at = [&](float distance, float texels_per_metre) {
+    Scene scene = EmptyScene();
+    scene.ambient = 1.f;
+    Material material = Matte({1.f, 1.f, 1.f});
+    material.texture = 0;
+    scene.materials.push_back(material);
+    scene.textures.push_back(texture);
+    const float half_size = 50.f;
+    const float repeat = 2.f * half_size * texels_per_metre / kTexels;
+    scene.meshes.push_back(
+        Quad({distance, 0.f, 0.f}, {0.f, -1.f, 0.f}, {0.f, 0.f, 1.f}, half_size, 0, 1, repeat));
+    return CreateRenderer("embree", scene, RenderOptions::Preset("fast"))
+        ->Render(SmallCamera(), FacingWallPose());
+  };
+  const auto stats = [](const Frame& frame) {
+    double sum = 0.0, sum2 = 0.0;
+    const int n = frame.rgb_linear.width * frame.rgb_linear.height;
+    for (int i = 0; i < n; ++i) {
+      const double v = frame.rgb_linear.data[3 * i];
+      sum += v;
+      sum2 += v * v;
+    }
+    const double mean = sum / n;
+    return std::pair{mean, sum2 / n - mean * mean};
+  };
+  // Near: 1 m away, 40 px per metre on the wall at fx = 40 and 4 texels per
+  // metre: 10 px per texel.
+  const double near_variance = stats(render_at(1.f, 4.f)).second;
+  EXPECT_GT(near_variance, kNearVarianceMin);
+  // Far: 8 m away, 5 px per metre and 200 texels per metre: 40 texels per px.
+  const auto [far_mean, far_variance] = stats(render_at(8.f, 200.f));
+  EXPECT_NEAR(far_mean, 0.5, kFarMeanTol);
+  EXPECT_LT(far_variance, kFarVarianceMax);
+}
+
+// A 0.6 m card 1 m above the floor under a 0.6 m area light 2 m up: the
+// penumbra spans 0.3 m < |x| < 0.9 m. One light sample (the centre) gives a
+// hard shadow, so each floor pixel is either fully lit or black; 16 samples
+// give partial values there. Measured as the ratio to the same render
+// without the card (same seed, so the same light samples).
+TEST(EmbreeShadingTest, AreaLightSamplesSoftenTheShadowEdge) {
+  constexpr double kHardTol = 1e-6;
+  constexpr int kMinPenumbraPixels = 50;
+  Scene scene = EmptyScene();
+  scene.materials.push_back(Matte({0.5f, 0.5f, 0.5f}));
+  scene.meshes.push_back(Quad({0.f, 0.f, 0.f}, {1.f, 0.f, 0.f}, {0.f, 1.f, 0.f}, 20.f, 0, 1));
+  Light light;
+  light.type = Light::Type::kArea;
+  light.position = {0.f, 0.f, 2.f};
+  light.direction = {0.f, 0.f, -1.f};
+  light.area_u = {0.3f, 0.f, 0.f};
+  light.area_v = {0.f, 0.3f, 0.f};
+  light.intensity = 5.f;
+  scene.lights.push_back(light);
+  Scene with_card = scene;
+  with_card.meshes.push_back(Quad({0.f, 0.f, 1.f}, {1.f, 0.f, 0.f}, {0.f, 1.f, 0.f}, 0.3f, 0, 2));
+  // Looking straight down from 0.9 m (under the card) at x = 0.9: image rows
+  // span x in [0.39, 1.41], across the hard edge (0.6) and the penumbra.
+  const SE3d T_world_camera = LookAt({0.9, 0.0, 0.9}, {0.9, 0.0, 0.0});
+  const auto ratios = [&](int samples) {
+    RenderOptions options = RenderOptions::Preset("fast");
+    options.area_light_samples = samples;
+    const Frame open = CreateRenderer("embree", scene, options)->Render(SmallCamera(), T_world_camera);
+    const Frame shadowed =
+        CreateRenderer("embree", with_card, options)->Render(SmallCamera(), T_world_camera);
+    std::vector<double> out;
+    for (int y = 0; y < open.rgb_linear.height; ++y) {
+      for (int x = 0; x < open.rgb_linear.width; ++x) {
+        if (shadowed.instance.at(x, y) != 1) continue;
+        out.push_back(shadowed.rgb_linear.at(x, y, 0) / open.rgb_linear.at(x, y, 0));
+      }
+    }
+    return out;
+  };
+  int hard_shadowed = 0;
+  for (const double r : ratios(1)) {
+    EXPECT_TRUE(std::abs(r) < kHardTol || std::abs(r - 1.0) < kHardTol) << r;
+    hard_shadowed += r < 0.5;
+  }
+  EXPECT_GT(hard_shadowed, kMinPenumbraPixels);
+  int partial = 0;
+  for (const double r : ratios(16)) partial += r > 0.05 && r < 0.95;
+  EXPECT_GT(partial, kMinPenumbraPixels);
+}
+
+}  // namespace
+}  // namespace simslam

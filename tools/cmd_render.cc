@@ -1,0 +1,175 @@
+// `simslam render SCENE --pose "x y z qx qy qz qw" --out DIR`: one frame of a
+// scene from a T_world_camera pose, written as rgb.png, depth.png (TUM x5000),
+// range.exr, normal.exr and instance.png. Everything is rendered before
+// anything is written, and files go to a temporary folder first, so bad input
+// or a failed write leaves DIR as it was.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "simslam/core/camera.h"
+#include "simslam/core/error.h"
+#include "simslam/core/image.h"
+#include "simslam/core/pose.h"
+#include "simslam/renderer/renderer.h"
+#include "simslam/scenes/scene_config.h"
+
+namespace simslam::cli {
+namespace {
+
+// Above this share of back-face hits the camera is most likely inside a
+// closed object (or the mesh has inverted faces).
+constexpr float kInsideGeometryFraction = 0.5f;
+
+// Exactly `count` finite numbers separated by spaces, or InputError naming
+// the option.
+std::vector<double> ParseNumbers(const std::string& text, size_t count, const std::string& option,
+                                 const std::string& format) {
+  std::istringstream in(text);
+  std::vector<double> values;
+  std::string token;
+  while (in >> token) {
+    size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != token.size())
+      throw InputError(option + ": '" + token + "' is not a number (expected \"" + format + "\")");
+    if (!std::isfinite(value)) throw InputError(option + ": '" + token + "' is not finite");
+    values.push_back(value);
+  }
+  if (values.size() != count) {
+    throw InputError(option + ": expected " + std::to_string(count) + " numbers \"" + format + "\", got " +
+                     std::to_string(values.size()));
+  }
+  return values;
+}
+
+SE3d ParsePose(const std::string& text) {
+  const std::vector<double> v = ParseNumbers(text, 7, "--pose", "x y z qx qy qz qw");
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  // Far below any quaternion a person or a file writes; normalising it would
+  // amplify noise into an arbitrary rotation.
+  constexpr double kMinQuaternionNorm = 1e-9;
+  if (!(q.norm() > kMinQuaternionNorm)) throw InputError("--pose: quaternion (qx qy qz qw) is zero");
+  return SE3d(q, Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
+CameraModel ParseCamera(const std::string& text) {
+  const std::vector<double> v = ParseNumbers(text, 6, "--camera", "W H fx fy cx cy");
+  CameraModel camera;
+  for (int i = 0; i < 2; ++i) {
+    if (v[i] < 1.0 || v[i] > 65536.0 || v[i] != std::floor(v[i])) {
+      throw InputError(std::string("--camera: ") + (i == 0 ? "width" : "height") +
+                       " must be a whole number in [1, 65536]");
+    }
+  }
+  camera.width = static_cast<int>(v[0]);
+  camera.height = static_cast<int>(v[1]);
+  camera.fx = v[2];
+  camera.fy = v[3];
+  camera.cx = v[4];
+  camera.cy = v[5];
+  if (!(camera.fx > 0.0) || !(camera.fy > 0.0)) throw InputError("--camera: fx and fy must be > 0");
+  // Pixel centres sit at integer coordinates, so the image spans
+  // [-0.5, W - 0.5] x [-0.5, H - 0.5].
+  if (camera.cx < -0.5 || camera.cx > camera.width - 0.5 || camera.cy < -0.5 ||
+      camera.cy > camera.height - 0.5) {
+    throw InputError("--camera: principal point (" + std::to_string(camera.cx) + ", " +
+                     std::to_string(camera.cy) + ") is outside the " + std::to_string(camera.width) + "x" +
+                     std::to_string(camera.height) + " image");
+  }
+  std::string why;
+  if (!camera.IsValid(&why)) throw InputError("--camera: " + why);
+  return camera;
+}
+
+// Writes every output into a hidden sibling folder, then moves the files
+// into `out_dir`; on failure the sibling is removed and out_dir is untouched.
+void WriteOutputs(const Frame& frame, const std::filesystem::path& out_dir) {
+  namespace fs = std::filesystem;
+  const fs::path temp_dir =
+      out_dir.parent_path() / ("." + out_dir.filename().string() + ".tmp" + std::to_string(::getpid()));
+  const char* const kNames[] = {"rgb.png", "depth.png", "range.exr", "normal.exr", "instance.png"};
+  std::error_code ec;
+  try {
+    fs::create_directories(temp_dir, ec);
+    if (ec) throw InputError(temp_dir.string() + ": cannot create directory: " + ec.message());
+    WriteImage((temp_dir / "rgb.png").string(), frame.rgb);
+    WriteImage((temp_dir / "depth.png").string(), EncodeDepth(frame.depth_z));
+    WriteImage((temp_dir / "range.exr").string(), frame.range);
+    WriteImage((temp_dir / "normal.exr").string(), frame.normal);
+    WriteImage((temp_dir / "instance.png").string(), frame.instance);
+    fs::create_directories(out_dir, ec);
+    if (ec) throw InputError(out_dir.string() + ": cannot create directory: " + ec.message());
+    for (const char* name : kNames) {
+      fs::rename(temp_dir / name, out_dir / name, ec);
+      if (ec) throw InputError((out_dir / name).string() + ": cannot write: " + ec.message());
+    }
+  } catch (...) {
+    fs::remove_all(temp_dir, ec);
+    throw;
+  }
+  fs::remove_all(temp_dir, ec);
+}
+
+}  // namespace
+
+void RegisterRenderCommand(CLI::App& app) {
+  auto* cmd =
+      app.add_subcommand("render", "Render one frame (RGB, depth, range, normals, instance ids) of a scene");
+  struct Args {
+    std::string input, pose, out, camera, renderer = "embree", preset = "quality";
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("input", args->input, "scene YAML, a mesh file assimp reads, or 'default'")->required();
+  cmd->add_option("--pose", args->pose,
+                  "T_world_camera as \"x y z qx qy qz qw\" (OpenCV camera: x right, y down, z forward)")
+      ->required();
+  cmd->add_option("--out,-o", args->out, "output folder")->required();
+  cmd->add_option("--camera", args->camera,
+                  "\"W H fx fy cx cy\" pinhole intrinsics (default 640x480, TUM fr1)");
+  cmd->add_option("--renderer", args->renderer, "embree (ray tracer) or osmesa (rasterizer)")
+      ->check(CLI::IsMember({"embree", "osmesa"}));
+  cmd->add_option("--preset", args->preset, "fast or quality")->check(CLI::IsMember({"fast", "quality"}));
+  cmd->callback([args] {
+    // All input is checked before the (slow) scene build and render.
+    const SE3d T_world_camera = ParsePose(args->pose);
+    const CameraModel camera = args->camera.empty() ? CameraModel{} : ParseCamera(args->camera);
+    std::filesystem::path out_dir = std::filesystem::path(args->out).lexically_normal();
+    if (!out_dir.has_filename()) out_dir = out_dir.parent_path();
+    if (out_dir.empty()) throw InputError("--out: empty path");
+
+    const Scene scene = args->input == "default" ? DefaultScene() : LoadSceneFromPath(args->input);
+    const RenderOptions options = RenderOptions::Preset(args->preset);
+    const auto start = std::chrono::steady_clock::now();
+    auto renderer = CreateRenderer(args->renderer, scene, options);
+    const Frame frame = renderer->Render(camera, T_world_camera);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (frame.back_face_fraction > kInsideGeometryFraction) {
+      std::fprintf(
+          stderr,
+          "simslam render: warning: %.0f%% of camera-ray hits are back faces: the camera is probably inside "
+          "geometry\n",
+          100.0 * frame.back_face_fraction);
+    }
+    WriteOutputs(frame, out_dir);
+    std::printf(
+        "rendered '%s' %dx%d with %s (%s) in %.2f s; wrote %s/{rgb.png,depth.png,range.exr,normal.exr,"
+        "instance.png}\n",
+        scene.name.c_str(), camera.width, camera.height, renderer->name().c_str(), options.preset.c_str(),
+        seconds, out_dir.string().c_str());
+  });
+}
+
+}  // namespace simslam::cli
