@@ -1,0 +1,145 @@
+// Automatic tours: every room entered, clearance kept, loops closed, same
+// seed same poses; on a hand-built two-room scene and the default apartment.
+#include "simslam/trajectories/tour.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "box_scenes.h"
+#include "simslam/core/error.h"
+#include "simslam/scenes/procedural.h"
+#include "simslam/trajectories/trajectory.h"
+
+namespace simslam {
+namespace {
+
+constexpr double kRoomInset = 0.2;        // m: "entered" means this far inside the room's rectangle
+constexpr double kLoopClosureTol = 0.05;  // m between the first and the last camera position
+
+bool Visits(const std::vector<StampedPose>& poses, const Room& room) {
+  for (const StampedPose& pose : poses) {
+    const Eigen::Vector3d& p = pose.T_world_camera.translation();
+    if (p.x() > room.min.x() + kRoomInset && p.x() < room.max.x() - kRoomInset &&
+        p.y() > room.min.y() + kRoomInset && p.y() < room.max.y() - kRoomInset) {
+      return true;
+    }
+  }
+  return false;
+}
+
+double MinClearance(const std::vector<StampedPose>& poses, const CollisionChecker& checker) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const StampedPose& pose : poses) d = std::min(d, checker.Clearance(pose.T_world_camera.translation()));
+  return d;
+}
+
+TrajectoryOptions TourOptionsFor(bool close_loop) {
+  TrajectoryOptions options;
+  options.type = TrajectoryType::kTour;
+  options.tour.close_loop = close_loop;
+  return options;
+}
+
+TEST(TourTest, TwoRoomsThroughTheDoorAndBack) {
+  const Scene scene = testing::TwoRooms();
+  const CollisionChecker checker(scene);
+  TrajectorySummary summary;
+  const std::vector<StampedPose> poses = GenerateTrajectory(TourOptionsFor(true), scene, checker, &summary);
+  EXPECT_THAT(summary.rooms_visited, ::testing::ElementsAre("west", "east"));
+  for (const Room& room : scene.rooms) EXPECT_TRUE(Visits(poses, room)) << room.name;
+  EXPECT_GE(MinClearance(poses, checker), 0.3);
+  EXPECT_LT((poses.front().T_world_camera.translation() - poses.back().T_world_camera.translation()).norm(),
+            kLoopClosureTol);
+  // Camera height above the floor found by an Embree (float) ray.
+  constexpr double kFloatRayTol = 1e-5;
+  for (const StampedPose& pose : poses) EXPECT_NEAR(pose.T_world_camera.translation().z(), 1.0, kFloatRayTol);
+}
+
+TEST(TourTest, MaxRoomsAndStartRoom) {
+  const Scene scene = testing::TwoRooms();
+  TrajectoryOptions options = TourOptionsFor(false);
+  options.tour.start_room = "east";
+  options.tour.max_rooms = 1;
+  TrajectorySummary summary;
+  const std::vector<StampedPose> poses = GenerateTrajectory(options, scene, &summary);
+  EXPECT_THAT(summary.rooms_visited, ::testing::ElementsAre("east"));
+  EXPECT_FALSE(Visits(poses, scene.rooms[0]));
+  options.tour.start_room = "attic";
+  try {
+    GenerateTrajectory(options, scene);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("trajectory.tour: no room named 'attic' (rooms: west, east)"));
+  }
+}
+
+TEST(TourTest, ADoorNarrowerThanTheClearanceIsAnError) {
+  TrajectoryOptions options = TourOptionsFor(false);
+  options.clearance = 0.55;  // the 1 m door leaves 0.5 m either side of its centre
+  options.camera_height = 1.2;
+  try {
+    GenerateTrajectory(options, testing::TwoRooms());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr("trajectory.tour: room 'east' cannot be reached keeping 0.55 m"));
+  }
+}
+
+class ApartmentTourTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new Scene(GenerateProceduralScene(ProceduralOptions{}));
+    checker_ = new CollisionChecker(*scene_);
+  }
+  static void TearDownTestSuite() {
+    delete checker_;
+    delete scene_;
+  }
+  static Scene* scene_;
+  static CollisionChecker* checker_;
+};
+Scene* ApartmentTourTest::scene_ = nullptr;
+CollisionChecker* ApartmentTourTest::checker_ = nullptr;
+
+TEST_F(ApartmentTourTest, VisitsEveryRoomKeepingClearanceAndClosesTheLoop) {
+  TrajectorySummary summary;
+  const TrajectoryOptions options = TourOptionsFor(true);
+  const std::vector<StampedPose> poses = GenerateTrajectory(options, *scene_, *checker_, &summary);
+  EXPECT_EQ(summary.rooms_visited.size(), scene_->rooms.size());
+  for (const Room& room : scene_->rooms) EXPECT_TRUE(Visits(poses, room)) << room.name;
+  EXPECT_GE(MinClearance(poses, *checker_), options.clearance);
+  EXPECT_EQ(summary.min_clearance_m, MinClearance(poses, *checker_));
+  EXPECT_LT((poses.front().T_world_camera.translation() - poses.back().T_world_camera.translation()).norm(),
+            kLoopClosureTol);
+}
+
+TEST_F(ApartmentTourTest, RobotTourKeepsClearanceAndSameSeedSamePoses) {
+  TrajectoryOptions options = TourOptionsFor(false);
+  options.motion = MotionModel::kRobot;
+  options.camera_height = 0.6;
+  options.wobble_amplitude = 0.01;
+  options.seed = 5;
+  const std::vector<StampedPose> a = GenerateTrajectory(options, *scene_, *checker_);
+  const std::vector<StampedPose> b = GenerateTrajectory(options, *scene_, *checker_);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].t_ns, b[i].t_ns);
+    ASSERT_EQ(a[i].T_world_camera.Matrix(), b[i].T_world_camera.Matrix()) << "pose " << i;  // bit for bit
+  }
+  EXPECT_GE(MinClearance(a, *checker_), options.clearance);
+}
+
+TEST_F(ApartmentTourTest, ExampleConfigsGenerateCollisionFree) {
+  for (const char* name : {"apartment_waypoints", "handheld_loop", "robot_tour"}) {
+    const std::string path = std::string(SIMSLAM_SOURCE_DIR) + "/configs/trajectories/" + name + ".yaml";
+    const TrajectoryOptions options = ParseTrajectoryOptions(ConfigNode::LoadFile(path)["trajectory"]);
+    TrajectorySummary summary;
+    const std::vector<StampedPose> poses = GenerateTrajectory(options, *scene_, *checker_, &summary);
+    EXPECT_GT(summary.frames, 100) << name;
+    EXPECT_GE(MinClearance(poses, *checker_), options.clearance) << name;
+  }
+}
+
+}  // namespace
+}  // namespace simslam

@@ -1,0 +1,46 @@
+// Automatic tours of procedural scenes: a route over the walkable floor that
+// enters rooms through their doors and loops around each one, keeping a
+// clearance from walls and furniture, optionally back to where it started.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "simslam/scenes/scene.h"
+#include "simslam/trajectories/collision.h"
+
+namespace simslam {
+
+struct TourOptions {
+  std::string start_room;   // Scene::rooms name to start in; empty = the first room
+  int max_rooms = 0;        // rooms visited, the start room included; 0 = all reachable
+  bool close_loop = false;  // end where the tour began, so SLAM gets a loop closure
+  double clearance = 0.3;   // m the route keeps from every surface (the trajectory's clearance)
+  double margin = 0.08;     // m planned on top of the clearance: room for spline overshoot and robot tracking
+  double camera_height =
+      1.0;                   // m above the floor; obstacles are sought from the floor's clearance up to here
+  double resolution = 0.05;  // m, occupancy-grid cell (door gaps are a few cells wide at 0.05)
+  uint64_t seed = 1;         // loop direction and corner jitter per room
+
+  bool IsValid(std::string* why) const;
+};
+
+struct TourPlan {
+  bool ok = false;
+  std::string message;                     // why not, when !ok
+  std::vector<Eigen::Vector3d> waypoints;  // camera-height points; their Catmull-Rom spline is verified
+  std::vector<int> rooms_visited;          // indices into Scene::rooms, in visiting order
+};
+
+// Rooms are ordered depth-first over the door graph from the start room, the
+// nearest door first. The floor is a 2D occupancy grid (free where a sphere
+// of clearance + margin fits at every height of the camera band, inside a room
+// or a doorway); legs between goals are A* paths on it (cost rising near
+// obstacles, so routes keep to the middle), shortened by line of sight, and
+// the spline through them is checked against the mesh, with points of the
+// grid path put back wherever it comes too close.
+TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const TourOptions& options);
+
+}  // namespace simslam
