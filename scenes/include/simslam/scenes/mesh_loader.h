@@ -9,8 +9,12 @@
 namespace simslam {
 
 struct MeshLoadOptions {
-  // Up axis of the file: "auto" trusts the file's metadata (glTF and OBJ are
-  // y-up by convention; FBX/DAE carry it), "y" or "z" force it.
+  // Up axis of the file; y-up files turn +90 deg about x (file y -> world z).
+  // "auto": glTF/GLB and OBJ are y-up by convention, DAE too (assimp converts
+  // COLLADA to y-up), FBX follows its UpAxis metadata (y-up if absent); all
+  // others (PLY, STL, OFF, 3DS, ...) are taken as z-up, as scanned indoor
+  // datasets (ScanNet, Replica, Matterport) and simslam's own PLY export are.
+  // "y" or "z" force it.
   std::string up_axis = "auto";
   // Metres per file unit; 0 = use the file's unit metadata (FBX/DAE), else 1.
   double unit_scale = 0.0;
@@ -24,9 +28,11 @@ struct MeshLoadOptions {
   bool IsValid(std::string* why) const;
 };
 
-// Throws InputError "path: what is wrong" for missing, empty, malformed files
-// or NaN vertices; a missing texture warns on stderr and falls back to the
-// base colour.
+// Every assimp mesh becomes one Mesh (instance ids from 1); objects named
+// after a semantic class ("floor", "wall_2", "table.001") get that class,
+// others kObject. Throws InputError "path: what is wrong" for missing, empty,
+// malformed files or NaN vertices; a missing texture warns on stderr once and
+// falls back to the base colour.
 Scene LoadMeshFile(const std::string& path, const MeshLoadOptions& options = {});
 
 // Lights added to a loaded scene that has none: a sun from above at an angle

@@ -57,8 +57,8 @@ struct Mesh {
   std::string name;
   std::vector<Eigen::Vector3f> positions;
   std::vector<Eigen::Vector3f> normals;                // empty or one per vertex (unit)
-  std::vector<Eigen::Vector2f> uvs;                    // empty or one per vertex
-  std::vector<std::array<uint8_t, 3>> colors;          // empty or one per vertex (sRGB)
+  std::vector<Eigen::Vector2f> uvs;                    // empty or one per vertex; v = 0 is the texture's bottom row (OpenGL/OBJ)
+  std::vector<std::array<uint8_t, 3>> colors;          // empty or one per vertex (sRGB); replace the material colour
   std::vector<Eigen::Vector3i> triangles;
   int material = 0;                                    // index into Scene::materials
   uint16_t instance_id = 0;                            // unique per object, 0 = none (background)
