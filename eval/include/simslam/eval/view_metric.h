@@ -1,0 +1,93 @@
+// The view-based map metric (METRICS.md 6-8): each estimated point is
+// compared with what the TRUE camera sees through the pixel where the
+// estimated camera saw it, by casting that ray into the ground truth.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "simslam/core/camera.h"
+#include "simslam/core/ply.h"
+#include "simslam/core/pose.h"
+
+namespace simslam {
+
+// First-hit ray queries into the ground truth. Implementations are safe to
+// call from several threads at once.
+class GroundTruthRaycaster {
+ public:
+  virtual ~GroundTruthRaycaster() = default;
+  // Distance along the unit `direction` from `origin` to the first GT
+  // surface; std::nullopt when the ray hits nothing.
+  virtual std::optional<float> Cast(const Eigen::Vector3f& origin,
+                                    const Eigen::Vector3f& direction) const = 0;
+  // Cast for `count` rays from one origin; distances[i] is +inf on a miss.
+  // The mesh caster traces them as packets (one camera's rays are coherent).
+  virtual void CastFrom(const Eigen::Vector3f& origin, const Eigen::Vector3f* directions, size_t count,
+                        float* distances) const;
+};
+
+// Embree BVH over a triangle mesh (e.g. SEQ/scene.ply); InputError without faces.
+std::unique_ptr<GroundTruthRaycaster> CreateMeshRaycaster(const PlyData& mesh);
+// The GT cloud as occupied voxels, marched with a 3D DDA (Amanatides-Woo).
+// The hit distance is that of the voxel's point centroid projected on the
+// ray, clamped to the voxel's ray interval: for a sampled wall this is the
+// wall, not the voxel face up to one voxel before it. InputError when the
+// grid would exceed kMaxVoxels.
+std::unique_ptr<GroundTruthRaycaster> CreateVoxelRaycaster(const std::vector<Eigen::Vector3f>& cloud,
+                                                           double voxel_m);
+// A mesh raycaster for a PLY with faces, else the PLY/PCD/XYZ cloud as voxels.
+std::unique_ptr<GroundTruthRaycaster> LoadGroundTruthRaycaster(const std::string& path, double voxel_m);
+
+struct ViewMetricOptions {
+  // Points farther than this (Euclidean range from the estimated camera, the
+  // problem statement's D) are not seen: 10 m covers RGB-D sensors indoors.
+  double max_range_m = 10.0;
+  // Voxel size of the estimated map: the z-buffer tolerance (a point is
+  // hidden only if another lies more than one voxel in front of it).
+  double map_voxel_m = 0.05;
+  // Each point covers a square of (2r + 1)^2 pixels in the z-buffer, r =
+  // this: a sparse foreground must still hide what is behind it. 2 px fills
+  // the gaps of a 5 cm map seen from ~1.5 m at 525 px focal length.
+  int splat_radius_px = 2;
+
+  bool IsValid(std::string* why) const;
+};
+
+// AME and the two RME forms of one way of picking t, over the scored points.
+struct ViewMetricValues {
+  size_t n = 0;      // points scored
+  double ame = 0.0;  // sqrt(mean ||m* - f(m*)||^2), metres
+  // Default RME: ||M_{q̂_t}^-1 (m* - p̂_t) - M_{q_t}^-1 (f - p_t)||, the error
+  // along the pixel ray, free of the pose error (METRICS.md 8).
+  double rme = 0.0;
+  // The original literal form with M_{q_t}^-1 in both terms.
+  double rme_literal = 0.0;
+};
+
+struct ViewMetricResult {
+  size_t points = 0;
+  size_t frames = 0;
+  size_t never_seen = 0;       // in no frame's view (FOV, range, z-buffer)
+  size_t no_hit = 0;           // seen, but no ray of theirs hit the GT
+  size_t correspondences = 0;  // (point, t) pairs seen with a hit
+  size_t ray_misses = 0;       // (point, t) pairs seen whose ray hit nothing
+  ViewMetricValues first;      // first t in view (with a hit)
+  ViewMetricValues last;       // last t in view
+  ViewMetricValues closest;    // t with the estimated camera nearest the point
+  ViewMetricValues all;        // every t in view: per-point mean distance, then RMS
+};
+
+// The view-based metrics of an estimated map seen from estimated poses,
+// against true poses (associated: T_world_camera_true[t] with est[t]) and
+// the GT. InputError on mismatched pose counts, invalid options or camera.
+ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
+                                    const std::vector<SE3d>& T_world_camera_est,
+                                    const std::vector<SE3d>& T_world_camera_true, const CameraModel& camera,
+                                    const GroundTruthRaycaster& gt, const ViewMetricOptions& options = {});
+
+}  // namespace simslam

@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# `simslam eval`: known-answer trajectory, map and view-metric evaluations
+# through the command line, the JSON they write, and bad input failing with exit 2 and
+# a one-line message. Usage: eval_cli.sh SIMSLAM_BINARY SOURCE_DIR
+set -euo pipefail
+simslam=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# Ground truth: 20 poses, 10 Hz, on a square-ish path; the estimate is the
+# same path 0.3 m / 0.4 m off in x / y: ATE 0.5 m without alignment, 0 with SE3.
+for i in $(seq 0 19); do
+  awk -v i="$i" 'BEGIN { printf "%.6f %.6f %.6f %.6f 0 0 0 1\n", 100 + i / 10, cos(i / 3), sin(i / 2), 0.1 * i }'
+done >"$tmp/gt.txt"
+awk '{ printf "%s %.6f %.6f %s %s %s %s %s\n", $1, $2 + 0.3, $3 + 0.4, $4, $5, $6, $7, $8 }' "$tmp/gt.txt" >"$tmp/est.txt"
+
+"$simslam" eval traj --gt "$tmp/gt.txt" --est "$tmp/est.txt" --align none --json "$tmp/none.json" >"$tmp/out.txt"
+grep -q "matched 20 pairs" "$tmp/out.txt" || fail "matched count not printed: $(cat "$tmp/out.txt")"
+grep -Eq "^ATE \[m\] +0\.500000" "$tmp/out.txt" || fail "ATE row: $(cat "$tmp/out.txt")"
+/usr/bin/python3 - "$tmp/none.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema"] == "simslam.eval/1", d["schema"]
+assert d["matched"] == 20, d["matched"]
+assert abs(d["ate"]["rmse"] - 0.5) < 1e-6, d["ate"]
+assert d["ate"]["n"] == 20
+assert d["alignment"]["type"] == "none"
+for key in ("rpe_trans", "rpe_rot_deg", "e_trans", "e_rot_deg_per_m", "kitti"):
+    assert key in d, key
+PY
+
+"$simslam" eval traj --gt "$tmp/gt.txt" --est "$tmp/est.txt" --align se3 --json "$tmp/se3.json" >/dev/null
+/usr/bin/python3 - "$tmp/se3.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["ate"]["rmse"] < 1e-6, d["ate"]
+assert abs(d["alignment"]["t"][0] + 0.3) < 1e-6 and abs(d["alignment"]["t"][1] + 0.4) < 1e-6, d["alignment"]
+PY
+
+# Map: a wall and the same wall 2 cm along its normal.
+awk 'BEGIN { for (y = 0; y <= 50; y++) for (z = 0; z <= 50; z++) printf "0 %.2f %.2f\n", y / 50, z / 50 }' >"$tmp/gt.xyz"
+awk '{ printf "0.02 %s %s\n", $2, $3 }' "$tmp/gt.xyz" >"$tmp/est.xyz"
+"$simslam" eval map --gt "$tmp/gt.xyz" --est "$tmp/est.xyz" --json "$tmp/map.json" >/dev/null
+/usr/bin/python3 - "$tmp/map.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema"] == "simslam.eval/1"
+assert abs(d["ame_nn"]["rmse"] - 0.02) < 1e-6, d["ame_nn"]
+assert "ame_nn_no_floor" in d
+PY
+
+# View metric: the wall x = 5 as a mesh, exact map points on it, the
+# estimated cameras (looking along +x) 0.1 m to the side of the true ones:
+# AME 0.1 m, RME 0.
+cat >"$tmp/wall.ply" <<'PLY'
+ply
+format ascii 1.0
+element vertex 4
+property float x
+property float y
+property float z
+element face 2
+property list uchar int vertex_indices
+end_header
+5 -2 -2
+5 2 -2
+5 2 2
+5 -2 2
+3 0 1 2
+3 0 2 3
+PLY
+awk 'BEGIN { for (y = -5; y <= 5; y++) for (z = -5; z <= 5; z++) printf "5 %.1f %.1f\n", y / 10, z / 10 }' >"$tmp/wall_map.xyz"
+printf '1 0 0 0 -0.5 0.5 -0.5 0.5\n2 0.5 0 0 -0.5 0.5 -0.5 0.5\n3 1 0 0 -0.5 0.5 -0.5 0.5\n' >"$tmp/view_gt.txt"
+printf '1 0 0.1 0 -0.5 0.5 -0.5 0.5\n2 0.5 0.1 0 -0.5 0.5 -0.5 0.5\n3 1 0.1 0 -0.5 0.5 -0.5 0.5\n' >"$tmp/view_est.txt"
+"$simslam" eval view --map "$tmp/wall_map.xyz" --est "$tmp/view_est.txt" --gt "$tmp/view_gt.txt" \
+  --gt-surface "$tmp/wall.ply" --json "$tmp/view.json" >/dev/null
+/usr/bin/python3 - "$tmp/view.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema"] == "simslam.eval/1" and d["kind"] == "view"
+assert d["never_seen"] == 0 and d["no_hit"] == 0, d
+for pick in ("first", "last", "closest", "all"):
+    assert d[pick]["n"] == 121, d[pick]
+    assert abs(d[pick]["ame"] - 0.1) < 1e-5, d[pick]
+    assert d[pick]["rme"] < 1e-5, d[pick]
+PY
+
+# Bad input: exit 2 and one line on stderr naming the problem.
+expect_bad() {
+  local pattern=$1
+  shift
+  set +e
+  "$simslam" "$@" >/dev/null 2>"$tmp/err.txt"
+  local rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "exit $rc (want 2) for: $* ($(cat "$tmp/err.txt"))"
+  [ "$(wc -l <"$tmp/err.txt")" -eq 1 ] || fail "not one line for: $*: $(cat "$tmp/err.txt")"
+  grep -q -- "$pattern" "$tmp/err.txt" || fail "message lacks '$pattern': $(cat "$tmp/err.txt")"
+}
+printf '1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n' >"$tmp/nan.txt"
+expect_bad "nan.txt:2: non-finite" eval traj --gt "$tmp/gt.txt" --est "$tmp/nan.txt"
+expect_bad "missing.txt: cannot read" eval traj --gt "$tmp/gt.txt" --est "$tmp/missing.txt"
+expect_bad "poses matched" eval traj --gt "$tmp/gt.txt" --est "$tmp/est.txt" --offset 50
+expect_bad "unknown alignment" eval traj --gt "$tmp/gt.txt" --est "$tmp/est.txt" --align affine
+awk '{ printf "%s %.6f 0 0 0 0 0 1\n", $1, $2 }' "$tmp/gt.txt" >"$tmp/line.txt"
+expect_bad "collinear" eval traj --gt "$tmp/line.txt" --est "$tmp/line.txt"
+expect_bad "unknown point-cloud extension" eval map --gt "$tmp/gt.xyz" --est "$tmp/gt.txt.obj"
+echo "eval_cli: all checks passed"

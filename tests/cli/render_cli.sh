@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# `simslam render`: both backends write every channel with the right format
+# and agree on depth; bad intrinsics or poses exit 2 with one stderr line and
+# leave no output folder behind.
+# Usage: render_cli.sh SIMSLAM_BINARY SOURCE_DIR
+set -euo pipefail
+simslam="$1"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+
+# A pose in the default apartment's living room (the README's picture).
+pose="3.2 8.6 1.2 -0.240749 -0.690295 0.644243 0.224688"
+camera="80 60 40 40 39.5 29.5"
+for backend in embree osmesa; do
+  out="$tmp/$backend"
+  "$simslam" render default --pose "$pose" --camera "$camera" --renderer "$backend" --preset fast --out "$out" \
+    >"$tmp/stdout" 2>"$tmp/stderr" || fail "$backend: exit $?: $(cat "$tmp/stderr")"
+  for f in rgb.png depth.png range.exr normal.exr instance.png; do
+    [ -s "$out/$f" ] || fail "$backend: $f missing"
+  done
+  iinfo "$out/rgb.png" | grep -q "80 x  60, 3 channel, uint8" || fail "$backend: rgb.png: $(iinfo "$out/rgb.png")"
+  iinfo "$out/depth.png" | grep -q "80 x  60, 1 channel, uint16" || fail "$backend: depth.png: $(iinfo "$out/depth.png")"
+  iinfo "$out/range.exr" | grep -q "80 x  60, 1 channel, float" || fail "$backend: range.exr: $(iinfo "$out/range.exr")"
+done
+
+# The two renderers' depth PNGs agree: mean absolute difference below
+# kMaxMeanDepthDiff = 5 units (1 mm at x5000), edges included.
+diff_mean="$(oiiotool "$tmp/embree/depth.png" "$tmp/osmesa/depth.png" --absdiff --printstats 2>&1 |
+  grep -m1 'Stats Avg' | awk '{print $3}')"
+awk -v d="$diff_mean" 'BEGIN { exit !(d * 65535 < 5) }' || fail "embree vs osmesa mean depth diff $diff_mean (x65535 units)"
+
+expect_bad() {
+  local label="$1" want="$2"
+  shift 2
+  set +e
+  "$simslam" render default --out "$tmp/bad_$label" "$@" >/dev/null 2>"$tmp/stderr"
+  local status=$?
+  set -e
+  [ "$status" -eq 2 ] || fail "$label: exit status $status, expected 2"
+  [ "$(wc -l <"$tmp/stderr")" -eq 1 ] || fail "$label: expected one stderr line: $(cat "$tmp/stderr")"
+  grep -q -- "$want" "$tmp/stderr" || fail "$label: stderr lacks '$want': $(cat "$tmp/stderr")"
+  [ ! -e "$tmp/bad_$label" ] || fail "$label: output folder left behind"
+}
+expect_bad zero_fx "fx and fy must be > 0" --pose "$pose" --camera "80 60 0 40 39.5 29.5"
+expect_bad pp_outside "principal point" --pose "$pose" --camera "80 60 40 40 200 29.5"
+expect_bad nan_pose "not" --pose "nan 0 1 0 0 0 1" --camera "$camera"
+expect_bad zero_quat "quaternion" --pose "1 1 1 0 0 0 0" --camera "$camera"
+expect_bad short_pose "expected 7 numbers" --pose "1 2 3" --camera "$camera"
+echo "render_cli: all checks passed"

@@ -1,0 +1,193 @@
+// AME_nn known answers, floor removal and the point-cloud readers.
+#include "simslam/eval/map_metric.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "simslam/core/error.h"
+#include "simslam/eval/cloud_io.h"
+
+namespace simslam {
+namespace {
+
+constexpr double kFloatTolerance = 1e-6;  // coordinates stored as float (~1e-7 relative at a few metres)
+
+// A wall x = 0, y and z in [0, 2] m on a 2 cm grid.
+std::vector<Eigen::Vector3f> Wall(float x) {
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i <= 100; ++i) {
+    for (int j = 0; j <= 100; ++j) points.emplace_back(x, 0.02f * i, 0.02f * j);
+  }
+  return points;
+}
+
+// A square room: floor [-floor_half, floor_half]^2 at z = 0 on a 2 cm grid,
+// walls at +-wall_half up to 2.5 m on a 5 cm grid, so the floor dominates.
+std::vector<Eigen::Vector3f> Room(float floor_half, float wall_half) {
+  std::vector<Eigen::Vector3f> points;
+  const int n = static_cast<int>(2 * floor_half / 0.02f + 0.5f);
+  for (int i = 0; i <= n; ++i) {
+    for (int j = 0; j <= n; ++j) points.emplace_back(-floor_half + 0.02f * i, -floor_half + 0.02f * j, 0.0f);
+  }
+  const int m = static_cast<int>(2 * wall_half / 0.05f + 0.5f);
+  for (int k = 0; k < m; ++k) {
+    const float s = -wall_half + 0.05f * k;
+    for (int h = 0; h < 50; ++h) {
+      const float z = 0.025f + 0.05f * h;
+      points.emplace_back(s, -wall_half, z);
+      points.emplace_back(wall_half, s, z);
+      points.emplace_back(-s, wall_half, z);
+      points.emplace_back(-wall_half, -s, z);
+    }
+  }
+  return points;
+}
+
+TEST(MapMetricTest, SelfComparisonIsExactlyZero) {
+  const std::vector<Eigen::Vector3f> room = Room(4.0f, 4.0f);
+  const MapEvalResult result = EvaluateMap(room, room);
+  EXPECT_EQ(result.ame_nn.rmse, 0.0);
+  EXPECT_EQ(result.ame_nn.max, 0.0);
+  EXPECT_EQ(result.ame_nn.n, room.size());
+  ASSERT_TRUE(result.floor_removed);
+  EXPECT_EQ(result.ame_nn_no_floor.rmse, 0.0);
+}
+
+TEST(MapMetricTest, WallShiftedAlongItsNormalScoresTheShift) {
+  for (const float d : {0.005f, 0.01f, 0.03f}) {
+    MapEvalOptions options;
+    options.without_floor = false;
+    const MapEvalResult result = EvaluateMap(Wall(0.0f), Wall(d), options);
+    EXPECT_NEAR(result.ame_nn.rmse, d, kFloatTolerance) << d;
+    EXPECT_NEAR(result.ame_nn.min, d, kFloatTolerance) << d;
+    EXPECT_NEAR(result.ame_nn.max, d, kFloatTolerance) << d;
+  }
+}
+
+TEST(MapMetricTest, FloorHidesMisplacedWalls) {
+  // The estimate's walls stand 1 m inside the true ones. Over the floor each
+  // wall point at height h < 1 m finds the GT floor h below it, and the exact
+  // floor dominates the count: AME_nn looks good. Without floors every wall
+  // point is >= 1 m from the GT walls.
+  const std::vector<Eigen::Vector3f> gt = Room(4.0f, 4.0f);
+  const std::vector<Eigen::Vector3f> est = Room(4.0f, 3.0f);
+  const MapEvalResult result = EvaluateMap(gt, est);
+  EXPECT_LT(result.ame_nn.rmse, 0.4);
+  ASSERT_TRUE(result.floor_removed) << result.note;
+  EXPECT_NEAR(result.gt_floor_z, 0.0, kFloatTolerance);
+  EXPECT_NEAR(result.est_floor_z, 0.0, kFloatTolerance);
+  EXPECT_FALSE(result.est_floor_from_gt);
+  EXPECT_GE(result.ame_nn_no_floor.min, 1.0 - kFloatTolerance);
+  EXPECT_GT(result.ame_nn_no_floor.rmse, 1.0);
+  // The band (z < 0 + 0.05 m) takes the lowest of the 50 wall rows, z = 0.025 m.
+  EXPECT_EQ(result.est_points_no_floor, 4u * 120u * 49u);
+}
+
+TEST(MapMetricTest, FloorLevelIgnoresAStrayPointFarBelow) {
+  std::vector<Eigen::Vector3f> room = Room(2.0f, 2.0f);
+  room.emplace_back(0.0f, 0.0f, -100.0f);
+  const std::optional<double> floor = DetectFloorZ(room, FloorOptions{});
+  ASSERT_TRUE(floor.has_value());
+  EXPECT_LE(*floor, 0.0);
+  EXPECT_GT(*floor, -FloorOptions{}.bin_size_m);
+  // A wall alone has no dense slice.
+  EXPECT_FALSE(DetectFloorZ(Wall(0.0f), FloorOptions{}).has_value());
+}
+
+TEST(MapMetricTest, EstimateWithoutFloorUsesTheGroundTruthLevel) {
+  const std::vector<Eigen::Vector3f> gt = Room(4.0f, 4.0f);
+  std::vector<Eigen::Vector3f> walls_only = PointsAbove(gt, 0.01);
+  const MapEvalResult result = EvaluateMap(gt, walls_only);
+  ASSERT_TRUE(result.floor_removed);
+  EXPECT_TRUE(result.est_floor_from_gt);
+  EXPECT_EQ(result.ame_nn_no_floor.rmse, 0.0);
+}
+
+TEST(MapMetricTest, EmptyCloudsAndBadOptionsAreInputErrors) {
+  EXPECT_THROW(EvaluateMap({}, Wall(0.0f)), InputError);
+  EXPECT_THROW(EvaluateMap(Wall(0.0f), {}), InputError);
+  MapEvalOptions options;
+  options.floor.bin_size_m = 0.0;
+  EXPECT_THROW(EvaluateMap(Wall(0.0f), Wall(0.0f), options), InputError);
+}
+
+class CloudIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ =
+        std::filesystem::temp_directory_path() /
+        (std::string("simslam_cloud_io_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& bytes) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+  }
+  std::string ErrorOf(const std::string& name, const std::string& bytes) {
+    try {
+      ReadPointCloud(Write(name, bytes));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(CloudIoTest, PcdAsciiWithExtraFieldsAndNanPoints) {
+  const std::vector<Eigen::Vector3f> cloud =
+      ReadPointCloud(Write("a.pcd",
+                           "# .PCD v0.7\nVERSION 0.7\nFIELDS rgb x y z\n"
+                           "SIZE 4 4 4 4\nTYPE U F F F\nCOUNT 1 1 1 1\n"
+                           "WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                           "POINTS 3\nDATA ascii\n"
+                           "7 1 2 3\n7 nan nan nan\n7 -1.5 0 2.25\n"));
+  ASSERT_EQ(cloud.size(), 2u);
+  EXPECT_EQ(cloud[0], Eigen::Vector3f(1, 2, 3));
+  EXPECT_EQ(cloud[1], Eigen::Vector3f(-1.5f, 0, 2.25f));
+}
+
+TEST_F(CloudIoTest, PcdBinaryFloatAndDouble) {
+  std::string bytes =
+      "VERSION 0.7\nFIELDS x y z intensity\nSIZE 8 8 8 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+      "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n";
+  for (const double v : {0.5, -2.0}) {
+    const double xyz[3] = {v, 2 * v, 3 * v};
+    const float intensity = 1.0f;
+    bytes.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    bytes.append(reinterpret_cast<const char*>(&intensity), sizeof intensity);
+  }
+  const std::vector<Eigen::Vector3f> cloud = ReadPointCloud(Write("b.pcd", bytes));
+  ASSERT_EQ(cloud.size(), 2u);
+  EXPECT_EQ(cloud[1], Eigen::Vector3f(-2, -4, -6));
+  EXPECT_NE(ErrorOf("t.pcd", bytes.substr(0, bytes.size() - 4)).find("truncated"), std::string::npos);
+}
+
+TEST_F(CloudIoTest, XyzTextWithExtraColumnsAndComments) {
+  const std::vector<Eigen::Vector3f> cloud =
+      ReadPointCloud(Write("c.xyz", "# x y z r g b\n1 2 3 255 0 0\n\n4,5,6\n"));
+  ASSERT_EQ(cloud.size(), 2u);
+  EXPECT_EQ(cloud[1], Eigen::Vector3f(4, 5, 6));
+}
+
+TEST_F(CloudIoTest, BadCloudsNameTheProblem) {
+  EXPECT_NE(ErrorOf("d.xyz", "1 2 3\n1 2\n").find("d.xyz:2: expected at least 3 values"), std::string::npos);
+  EXPECT_NE(ErrorOf("e.xyz", "1 2 inf\n").find(":1: non-finite"), std::string::npos);
+  EXPECT_NE(ErrorOf("f.pcd", "FIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nPOINTS 0\nDATA ascii\n")
+                .find("lack x, y and z"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("g.pcd",
+                    "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 1\nDATA binary_compressed\n")
+                .find("not supported"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("h.obj", "v 1 2 3\n").find("unknown point-cloud extension"), std::string::npos);
+  EXPECT_NE(ErrorOf("i.xyz", "# nothing\n").find("no points"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace simslam
