@@ -22,15 +22,16 @@ for backend in embree osmesa; do
   for f in rgb.png depth.png range.exr normal.exr instance.png; do
     [ -s "$out/$f" ] || fail "$backend: $f missing"
   done
-  iinfo "$out/rgb.png" | grep -q "80 x  60, 3 channel, uint8" || fail "$backend: rgb.png: $(iinfo "$out/rgb.png")"
-  iinfo "$out/depth.png" | grep -q "80 x  60, 1 channel, uint16" || fail "$backend: depth.png: $(iinfo "$out/depth.png")"
-  iinfo "$out/range.exr" | grep -q "80 x  60, 1 channel, float" || fail "$backend: range.exr: $(iinfo "$out/range.exr")"
+  iinfo "$out/rgb.png" | grep -Eq "80 x +60, 3 channel, uint8" || fail "$backend: rgb.png: $(iinfo "$out/rgb.png")"
+  iinfo "$out/depth.png" | grep -Eq "80 x +60, 1 channel, uint16" || fail "$backend: depth.png: $(iinfo "$out/depth.png")"
+  iinfo "$out/range.exr" | grep -Eq "80 x +60, 1 channel, float" || fail "$backend: range.exr: $(iinfo "$out/range.exr")"
 done
 
 # The two renderers' depth PNGs agree: mean absolute difference below
 # kMaxMeanDepthDiff = 5 units (1 mm at x5000), edges included.
 diff_mean="$(oiiotool "$tmp/embree/depth.png" "$tmp/osmesa/depth.png" --absdiff --printstats 2>&1 |
   grep -m1 'Stats Avg' | awk '{print $3}')"
+[ -n "$diff_mean" ] || fail "could not read oiiotool's absdiff statistics"
 awk -v d="$diff_mean" 'BEGIN { exit !(d * 65535 < 5) }' || fail "embree vs osmesa mean depth diff $diff_mean (x65535 units)"
 
 expect_bad() {
