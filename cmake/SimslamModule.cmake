@@ -1,6 +1,11 @@
 # Shared compile settings (warnings, sanitizers) and the one-call module definition.
 add_library(simslam_warnings INTERFACE)
 target_compile_options(simslam_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# GCC 12 reports -Wrestrict false positives inside std::string's operator+ at
+# -O2/-O3 (GCC bug 105329); the warning finds nothing real in our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(simslam_warnings INTERFACE -Wno-restrict)
+endif()
 if(SIMSLAM_WERROR)
   target_compile_options(simslam_warnings INTERFACE -Werror)
 endif()

@@ -7,6 +7,7 @@
 namespace simslam::cli {
 
 void RegisterSceneCommand(CLI::App& app);
+void RegisterGenerateCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
 

@@ -1,14 +1,31 @@
 #!/usr/bin/env bash
-# `make demo`: the main job on the embedded default scene. Stages are added
-# here as the pipeline grows (render, generate, slam, eval).
+# `make demo`: the main job on the embedded default scene. Each pipeline stage
+# extends it (scene, render, generate; SLAM and scoring when they land).
 set -euo pipefail
 simslam="$1"
 out="$2"
 mkdir -p "$out"
+
 echo "== scene: the embedded default apartment"
 "$simslam" scene default --out "$out/scene.ply"
 "$simslam" scene default --out "$out/scene_obj/scene.obj" >/dev/null
+
+echo
+echo "== render: three views of the living room, both renderers"
+views=(
+  "3.2 8.6 1.2 -0.240749 -0.690295 0.644243 0.224688"
+  "3.2 8.6 1.2 0.5 -0.5 0.5 -0.5"
+  "3.2 8.6 1.2 -0.653281 -0.270598 0.270598 0.653281"
+)
+for i in "${!views[@]}"; do
+  "$simslam" render default --pose "${views[$i]}" --preset quality --out "$out/render/view$i" >/dev/null
+  "$simslam" render default --pose "${views[$i]}" --renderer osmesa --preset fast --out "$out/render_osmesa/view$i" >/dev/null
+  echo "  view $i: $out/render/view$i (embree quality), $out/render_osmesa/view$i (osmesa)"
+done
+
 echo
 echo "demo outputs in $(cd "$out" && pwd):"
-echo "  scene.ply            the default scene (open in MeshLab, CloudCompare, Open3D)"
-echo "  scene_obj/scene.obj  the same with textures (OBJ + MTL + PNG)"
+echo "  scene.ply              the default scene (open in MeshLab, CloudCompare, Open3D)"
+echo "  scene_obj/scene.obj    the same with textures (OBJ + MTL + PNG)"
+echo "  render/viewN/          rgb.png, depth.png (16-bit, x5000), range.exr, normal.exr, instance.png"
+echo "  render_osmesa/viewN/   the same views from the rasterizer"

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", SIMSLAM_VERSION);
   simslam::cli::RegisterSceneCommand(app);
+  simslam::cli::RegisterGenerateCommand(app);
   simslam::cli::RegisterEvalCommand(app);
   simslam::cli::RegisterRenderCommand(app);
   try {

@@ -41,6 +41,9 @@ std::string OneLine(std::string message) {
   return message;
 }
 
+constexpr const char* kFixedDateTime = "2000:01:01 00:00:00";
+constexpr int kPngCompressionLevel = 1;
+
 template <typename T>
 void WriteWithOiio(const std::string& path, const Image<T>& image, OIIO::TypeDesc type) {
   SIMSLAM_CHECK(image.width > 0 && image.height > 0 && image.channels > 0);
@@ -57,7 +60,13 @@ void WriteWithOiio(const std::string& path, const Image<T>& image, OIIO::TypeDes
     throw InputError(path + ": format '" + out->format_name() + "' cannot store " + type.c_str() +
                      " pixels without loss");
   }
-  const OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+  OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+  // OpenImageIO stamps the wall-clock time into EXR/TIFF headers; a fixed
+  // value keeps same-input-same-bytes.
+  spec.attribute("DateTime", kFixedDateTime);
+  // zlib level 1: ~3x faster than the default 6 for ~10% larger files, and
+  // dataset generation is bound by PNG encoding.
+  spec.attribute("png:compressionLevel", kPngCompressionLevel);
   const bool ok = out->open(temp, spec) && out->write_image(type, image.data.data()) && out->close();
   if (!ok) {
     const std::string why = OneLine(out->geterror());

@@ -28,11 +28,16 @@ bool Fail(std::string* why, const std::string& message) {
 
 bool FiniteNonNegative(double value) { return std::isfinite(value) && value >= 0.0; }
 
-// Shortest text that reads back as the same double.
+// Shortest text that reads back as the same double, with a '.' in the
+// mantissa of exponent forms ("1.0e-04", not "1e-04") because YAML 1.1
+// readers (PyYAML) take the latter for a string.
 std::string Number(double value) {
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
+  std::string text(buffer, result.ptr);
+  const size_t e = text.find('e');
+  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
+  return text;
 }
 
 // True when a pixel within `radius` (square window) has no depth or a depth

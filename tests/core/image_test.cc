@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "simslam/core/error.h"
+#include "simslam/core/fs.h"
 
 namespace simslam {
 namespace {
@@ -94,6 +95,16 @@ TEST_F(ImageTest, F32ThreeChannelExrRoundTrip) {
   EXPECT_EQ(ReadImageF32(Path("n.exr"), 3), normals);
   EXPECT_THAT(InputErrorMessage([&] { ReadImageF32(Path("n.exr"), 1); }),
               HasSubstr("expected a float 1-channel image, got 32-bit float 3-channel"));
+}
+
+// OpenImageIO stamped the wall-clock time into EXR headers, so datasets
+// differed between identical runs.
+TEST_F(ImageTest, ExrBytesDoNotDependOnWallClockTime) {
+  ImageF32 image(3, 2, 1, 1.25f);
+  WriteImage(Path("a.exr"), image);
+  sleep(1);  // the header's time has one-second resolution
+  WriteImage(Path("b.exr"), image);
+  EXPECT_EQ(ReadFileBytes(Path("a.exr")), ReadFileBytes(Path("b.exr")));
 }
 
 TEST_F(ImageTest, WrongBitDepthIsRejectedWithBothDescriptions) {

@@ -1,0 +1,71 @@
+// End-to-end `generate` throughput: a 60-frame tour through the default
+// apartment at 640x480 and 320x240, fast preset, every per-frame file written
+// (rgb, depth, range), then the GT cloud, grid and manifest. Counters: frames
+// per second of the render -> write pipeline and of the whole run, and where
+// the thread time goes (render / sensor / encode+write) and the finalize step.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "simslam/core/fs.h"
+#include "simslam/sim/generate.h"
+
+namespace simslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kFrames = 60;
+
+std::string ConfigText(int width, int height) {
+  return "scene: {type: procedural, layout: apartment, num_rooms: 4, total_area: 60, seed: 1}\n"
+         "trajectory: {type: tour, rate_hz: 30, max_speed: 0.5, camera_height: 1.2}\n"
+         "camera: {width: " +
+         std::to_string(width) + ", height: " + std::to_string(height) +
+         ", hfov_deg: 62}\n"
+         "renderer: {preset: fast}\n";
+}
+
+void BM_Generate(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const int height = static_cast<int>(state.range(1));
+  const fs::path dir = fs::temp_directory_path() / ("simslam_generate_bench_" + std::to_string(::getpid()));
+  WriteFileAtomic((dir / "bench.yaml").string(), ConfigText(width, height));
+  ConfigOverrides overrides;
+  overrides.max_frames = kFrames;
+  const GenerateConfig config = LoadGenerateConfig((dir / "bench.yaml").string(), overrides);
+  GenerateSummary total;
+  for (auto _ : state) {
+    state.PauseTiming();
+    fs::remove_all(dir / "out");
+    state.ResumeTiming();
+    GenerateOptions options;
+    options.out_dir = (dir / "out").string();
+    options.progress = false;
+    const GenerateSummary s = Generate(config, options);
+    total.frames_rendered += s.frames_rendered;
+    total.render_s += s.render_s;
+    total.sensor_s += s.sensor_s;
+    total.write_s += s.write_s;
+    total.pipeline_s += s.pipeline_s;
+    total.finalize_s += s.finalize_s;
+    total.wall_s += s.wall_s;
+  }
+  const double frames = total.frames_rendered;
+  state.counters["pipeline_fps"] = frames / total.pipeline_s;
+  state.counters["overall_fps"] = frames / total.wall_s;
+  state.counters["render_ms"] = 1e3 * total.render_s / frames;
+  state.counters["sensor_ms"] = 1e3 * total.sensor_s / frames;
+  state.counters["encode_write_ms"] = 1e3 * total.write_s / frames;
+  state.counters["finalize_ms"] = 1e3 * total.finalize_s / frames;
+  state.counters["setup_ms"] = 1e3 * (total.wall_s - total.pipeline_s - total.finalize_s) / frames;
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_Generate)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+}  // namespace simslam
+
+BENCHMARK_MAIN();

@@ -1,0 +1,126 @@
+// Pair selection by observed-area IoU (see pair.h).
+#include "pair.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "simslam/core/error.h"
+#include "simslam/core/rng.h"
+#include "simslam/sim/ground_truth.h"
+
+namespace simslam::sim_internal {
+namespace {
+
+// The estimate samples rays, the clouds every pixel: accept estimates this
+// far inside the range so the rendered pair lands in it too.
+constexpr double kIouMargin = 0.02;
+
+std::vector<StampedPose> Cut(std::vector<StampedPose> poses, int max_frames) {
+  if (max_frames > 0 && poses.size() > static_cast<size_t>(max_frames))
+    poses.resize(static_cast<size_t>(max_frames));
+  return poses;
+}
+
+std::string Format(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3f", value);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<uint64_t> EstimateObservedCells(const std::vector<StampedPose>& poses, const CameraModel& camera,
+                                            const CollisionChecker& checker, int stride, double resolution) {
+  const RayTable rays = RayTable::Build(camera);
+  std::vector<size_t> pixels;
+  for (int y = stride / 2; y < camera.height; y += stride) {
+    for (int x = stride / 2; x < camera.width; x += stride)
+      pixels.push_back(static_cast<size_t>(y) * camera.width + x);
+  }
+  std::vector<std::vector<Eigen::Vector3f>> hits(poses.size());
+  tbb::parallel_for(size_t{0}, poses.size(), [&](size_t i) {
+    const SE3d& T_world_camera = poses[i].T_world_camera;
+    for (size_t pixel : pixels) {
+      const Eigen::Vector3d direction = T_world_camera.quaternion() * rays.directions[pixel].cast<double>();
+      if (const std::optional<RayHit> hit = checker.CastRay(T_world_camera.translation(), direction)) {
+        hits[i].push_back((T_world_camera.translation() + hit->distance * direction).cast<float>());
+      }
+    }
+  });
+  std::vector<Eigen::Vector3f> points;
+  for (const auto& h : hits) points.insert(points.end(), h.begin(), h.end());
+  return ObservedCells(points, resolution);
+}
+
+PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& trajectory, const Scene& scene,
+                      const CollisionChecker& checker, uint64_t seed) {
+  const PairOptions& pair = config.pair;
+  const double margin = std::min(kIouMargin, 0.25 * (pair.iou_max - pair.iou_min));
+  const auto estimate = [&](PairChoice* choice) {
+    const auto a =
+        EstimateObservedCells(choice->first, config.camera, checker, pair.ray_stride, pair.iou_resolution);
+    const auto b =
+        EstimateObservedCells(choice->second, config.camera, checker, pair.ray_stride, pair.iou_resolution);
+    choice->iou_estimate = CellIoU(a, b);
+  };
+  if (pair.second) {
+    PairChoice choice;
+    choice.first =
+        Cut(GenerateTrajectory(trajectory, scene, checker, &choice.first_summary), config.max_frames);
+    choice.second =
+        Cut(GenerateTrajectory(*pair.second, scene, checker, &choice.second_summary), config.max_frames);
+    estimate(&choice);
+    if (choice.iou_estimate < pair.iou_min || choice.iou_estimate > pair.iou_max) {
+      throw InputError(config.path + ": pair: trajectory and pair.second overlap with IoU " +
+                       Format(choice.iou_estimate) + ", outside [" + Format(pair.iou_min) + ", " +
+                       Format(pair.iou_max) + "]");
+    }
+    return choice;
+  }
+  const int rooms = static_cast<int>(scene.rooms.size());
+  if (rooms == 0) throw InputError(config.path + ": pair: tours need a procedural scene (it has no rooms)");
+  const auto room_name = [&](int64_t i) { return scene.rooms[static_cast<size_t>(i)].name; };
+  std::string closest = "none succeeded";
+  double closest_gap = 2.0;
+  std::string last_error;
+  for (int attempt = 0; attempt < pair.attempts; ++attempt) {
+    Rng rng = Rng(seed).Fork(static_cast<uint64_t>(attempt));
+    TrajectoryOptions a = trajectory, b = trajectory;
+    a.seed = attempt == 0 ? trajectory.seed : rng.NextU64();
+    b.seed = rng.NextU64();
+    if (trajectory.tour.start_room.empty()) a.tour.start_room = room_name(rng.UniformInt(0, rooms - 1));
+    b.tour.start_room = room_name(rng.UniformInt(0, rooms - 1));
+    if (rooms > 1) {
+      while (b.tour.start_room == a.tour.start_room)
+        b.tour.start_room = room_name(rng.UniformInt(0, rooms - 1));
+    }
+    if (trajectory.tour.max_rooms == 0) {
+      a.tour.max_rooms = static_cast<int>(rng.UniformInt(1, rooms));
+      b.tour.max_rooms = static_cast<int>(rng.UniformInt(1, rooms));
+    }
+    PairChoice choice;
+    choice.attempt = attempt;
+    try {
+      choice.first = Cut(GenerateTrajectory(a, scene, checker, &choice.first_summary), config.max_frames);
+      choice.second = Cut(GenerateTrajectory(b, scene, checker, &choice.second_summary), config.max_frames);
+    } catch (const InputError& e) {
+      last_error = e.what();  // this pair of tours cannot be driven; the next attempt varies them
+      continue;
+    }
+    estimate(&choice);
+    if (choice.iou_estimate >= pair.iou_min + margin && choice.iou_estimate <= pair.iou_max - margin)
+      return choice;
+    const double gap = std::max(pair.iou_min - choice.iou_estimate, choice.iou_estimate - pair.iou_max);
+    if (gap < closest_gap)
+      closest_gap = gap, closest = Format(choice.iou_estimate) + " at attempt " + std::to_string(attempt);
+  }
+  throw InputError(config.path + ": pair: no attempt of " + std::to_string(pair.attempts) +
+                   " overlapped with IoU in [" + Format(pair.iou_min) + ", " + Format(pair.iou_max) +
+                   "] (closest: " + closest + ")" +
+                   (last_error.empty() ? "" : "; last failure: " + last_error));
+}
+
+}  // namespace simslam::sim_internal
