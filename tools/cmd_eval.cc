@@ -1,6 +1,7 @@
-// `simslam eval traj|map|depth|view`: score a trajectory, a map or depth
-// maps against ground truth; a table on stdout, optionally the JSON of
-// docs/eval.md (schema simslam.eval/1).
+// `simslam eval traj|map|depth|view|run`: score a trajectory, a map or depth
+// maps against ground truth, or a whole SLAM run against its dataset; a
+// table on stdout, the JSON of docs/eval.md (schema simslam.eval/1) and, for
+// `run`, report.html.
 #include <cstdio>
 #include <memory>
 #include <numbers>
@@ -13,6 +14,7 @@
 #include "simslam/core/fs.h"
 #include "simslam/eval/cloud_io.h"
 #include "simslam/eval/report_json.h"
+#include "simslam/eval/run_eval.h"
 #include "simslam/eval/trajectory_io.h"
 
 namespace simslam::cli {
@@ -195,6 +197,50 @@ void RunView(ViewArgs& args) {
   WriteJson(args.json, ViewResultToJson(r, args.options));
 }
 
+struct RunArgs {
+  std::string seq, run, out, align = "se3";
+  bool max_range_given = false;
+  RunEvalOptions options;
+};
+
+// One summary line of metrics.json: `key` (a statistics object's rmse, or a
+// number) when present, "-" when the run or dataset lacked its inputs.
+void PrintRunValue(const char* name, const nlohmann::json& value, const char* unit) {
+  const nlohmann::json& v = value.is_object() && value.contains("rmse") ? value["rmse"] : value;
+  if (v.is_number()) {
+    std::printf("%-24s %12.6f %s\n", name, v.get<double>(), unit);
+  } else {
+    std::printf("%-24s %12s\n", name, "-");
+  }
+}
+
+void RunRun(RunArgs& args) {
+  const std::optional<AlignmentType> align = ParseAlignmentType(args.align);
+  if (!align) throw InputError("--align: unknown alignment '" + args.align + "' (none, origin, se3 or sim3)");
+  args.options.trajectory.alignment = *align;
+  args.options.max_range_from_calibration = !args.max_range_given;
+  // Everything is computed before the report folder is touched: a failed
+  // evaluation leaves no half-written report behind.
+  const RunEvalResult r = EvaluateRun(args.seq, args.run, args.options);
+  for (const auto& note : r.metrics["notes"])
+    std::fprintf(stderr, "simslam: note: %s\n", note.get<std::string>().c_str());
+  WriteRunReport(args.out, r);
+  const nlohmann::json& m = r.metrics;
+  std::printf("%s: %zu of %zu frames tracked (%.3f), alignment %s\n", args.run.c_str(),
+              m["matched"].get<size_t>(), m["gt_poses"].get<size_t>(), m["tracked_fraction"].get<double>(),
+              args.align.c_str());
+  PrintRunValue("ATE rmse", m["ate"], "m");
+  PrintRunValue("RPE trans rmse", m["rpe_trans"], "m");
+  PrintRunValue("RPE rot rmse", m["rpe_rot_deg"], "deg");
+  PrintRunValue("AME_nn", m["ame_nn"], "m");
+  PrintRunValue("AME_nn no floor", m["ame_nn_no_floor"], "m");
+  const nlohmann::json none;
+  PrintRunValue("AME view (all)", m["ame_view"].is_null() ? none : m["ame_view"]["all"], "m");
+  PrintRunValue("RME view (all)", m["rme_view"].is_null() ? none : m["rme_view"]["all"], "m");
+  PrintRunValue("depth AbsRel", m["depth"].is_null() ? none : m["depth"]["all"]["abs_rel"], "");
+  std::printf("wrote %s/metrics.json and %s/report.html\n", args.out.c_str(), args.out.c_str());
+}
+
 }  // namespace
 
 void RegisterEvalCommand(CLI::App& app) {
@@ -276,6 +322,33 @@ void RegisterEvalCommand(CLI::App& app) {
       ->capture_default_str();
   v->add_option("--json", view->json, "write the results as JSON");
   v->callback([view] { RunView(*view); });
+
+  auto run = std::make_shared<RunArgs>();
+  auto* r = eval->add_subcommand(
+      "run", "Every metric of a SLAM run folder against its dataset: metrics.json and report.html");
+  r->add_option("SEQ_DIR", run->seq, "dataset folder (groundtruth.txt, calibration.yaml, scene.ply, ...)")
+      ->required();
+  r->add_option("RUN_DIR", run->run, "SLAM output folder (trajectory.txt, map.ply, depth/, run.json)")
+      ->required();
+  r->add_option("--out", run->out, "report folder (created after the metrics succeed)")->required();
+  r->add_option("--align", run->align, "none|origin|se3|sim3, applied to trajectory and map")
+      ->capture_default_str();
+  r->add_option("--max-diff", run->options.trajectory.association.max_diff_s,
+                "largest stamp difference of a pair, s")
+      ->capture_default_str();
+  auto* max_range =
+      r->add_option("--max-range", run->options.view.max_range_m,
+                    "sensor range for the view metric, m (default: calibration max_range, else 10)");
+  r->add_option("--map-voxel", run->options.view.map_voxel_m, "estimated map voxel: z-buffer tolerance, m")
+      ->capture_default_str();
+  r->add_option("--gt-voxel", run->options.gt_voxel_m, "voxel size when the GT is gt_cloud.ply, m")
+      ->capture_default_str();
+  r->add_option("--report-points", run->options.report_points, "points of each cloud drawn in report.html")
+      ->capture_default_str();
+  r->callback([run, max_range] {
+    run->max_range_given = max_range->count() > 0;
+    RunRun(*run);
+  });
 }
 
 }  // namespace simslam::cli

@@ -476,11 +476,14 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
   result.frames = T_world_camera_est.size();
   result.correspondences = correspondences;
   result.ray_misses = ray_misses;
-  for (PointAccumulator& a : acc) {
+  result.point_ame_all.assign(n, std::numeric_limits<float>::quiet_NaN());
+  for (size_t k = 0; k < n; ++k) {
+    PointAccumulator& a = acc[k];
     if (a.seen == 0) ++result.never_seen;
     if (a.seen > 0 && a.hits == 0) ++result.no_hit;
     if (a.hits == 0) continue;
     a.mean.ame = static_cast<float>(a.ame_sum / a.hits);
+    result.point_ame_all[order[k]] = a.mean.ame;
     a.mean.rme = static_cast<float>(a.rme_sum / a.hits);
     a.mean.rme_literal = static_cast<float>(a.rme_literal_sum / a.hits);
   }

@@ -106,4 +106,48 @@ expect_bad "unknown alignment" eval traj --gt "$tmp/gt.txt" --est "$tmp/est.txt"
 awk '{ printf "%s %.6f 0 0 0 0 0 1\n", $1, $2 }' "$tmp/gt.txt" >"$tmp/line.txt"
 expect_bad "collinear" eval traj --gt "$tmp/line.txt" --est "$tmp/line.txt"
 expect_bad "unknown point-cloud extension" eval map --gt "$tmp/gt.xyz" --est "$tmp/gt.txt.obj"
+
+# eval run: a dataset (the wall as scene.ply, 20 GT poses looking at it) and
+# a run whose world is the GT world moved by (0.3, 0.4, 0), with the map on
+# the wall in that world and 2 frames dropped: ATE 0 and view AME 0 after SE3
+# alignment, tracked fraction 18 / 20.
+seq="$tmp/seq"
+run="$tmp/run"
+mkdir -p "$seq" "$run"
+cp "$tmp/wall.ply" "$seq/scene.ply"
+for i in $(seq 0 19); do
+  awk -v i="$i" 'BEGIN { printf "%.6f %.6f %.6f %.6f -0.5 0.5 -0.5 0.5\n", 100 + i / 10, i / 10, 0.2 * cos(i / 3), 0.2 * sin(i / 2) }'
+done >"$seq/groundtruth.txt"
+printf 'width: 640\nheight: 480\nfx: 525\nfy: 525\ncx: 319.5\ncy: 239.5\ndistortion: none\ncoeffs: []\ndepth_scale: 5000\nfloor_z: 0\n' \
+  >"$seq/calibration.yaml"
+awk 'NR != 4 && NR != 9 { printf "%s %.6f %.6f %s %s %s %s %s\n", $1, $2 + 0.3, $3 + 0.4, $4, $5, $6, $7, $8 }' \
+  "$seq/groundtruth.txt" >"$run/trajectory.txt"
+{
+  printf 'ply\nformat ascii 1.0\nelement vertex 121\nproperty float x\nproperty float y\nproperty float z\nend_header\n'
+  awk '{ printf "%.1f %.1f %s\n", $1 + 0.3, $2 + 0.4, $3 }' "$tmp/wall_map.xyz"
+} >"$run/map.ply"
+"$simslam" eval run "$seq" "$run" --out "$tmp/report" >"$tmp/out.txt"
+grep -q "18 of 20 frames tracked" "$tmp/out.txt" || fail "eval run summary: $(cat "$tmp/out.txt")"
+[ -s "$tmp/report/report.html" ] || fail "no report.html"
+grep -q "<svg" "$tmp/report/report.html" || fail "report.html has no <svg>"
+if grep -Eiq "(src|href)=[\"']?(https?:)?//" "$tmp/report/report.html"; then fail "report.html references an external resource"; fi
+/usr/bin/python3 - "$tmp/report/metrics.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema"] == "simslam.eval/1" and d["kind"] == "run", d["kind"]
+assert d["matched"] == 18 and abs(d["tracked_fraction"] - 0.9) < 1e-12, d["tracked_fraction"]
+assert d["ate"]["rmse"] < 1e-6, d["ate"]
+assert d["alignment"]["type"] == "se3"
+for pick in ("first", "last", "closest", "all"):
+    assert d["ame_view"][pick] < 1e-4 and d["rme_view"][pick] < 1e-4, (pick, d["ame_view"], d["rme_view"])
+assert d["view"]["never_seen"] == 0 and d["view"]["no_hit"] == 0, d["view"]
+assert d["ame_nn"]["rmse"] < 0.01, d["ame_nn"]
+assert "scene.ply" in d["map"]["gt_source"], d["map"]
+assert d["depth"] is None
+PY
+# A run folder without trajectory.txt: exit 2, one line, no report folder.
+mkdir -p "$tmp/empty_run"
+expect_bad "empty_run: no trajectory.txt (expected the SLAM run's output folder)" \
+  eval run "$seq" "$tmp/empty_run" --out "$tmp/no_report"
+[ ! -e "$tmp/no_report" ] || fail "a failed eval run created its report folder"
 echo "eval_cli: all checks passed"

@@ -80,6 +80,10 @@ struct ViewMetricResult {
   ViewMetricValues last;       // last t in view
   ViewMetricValues closest;    // t with the estimated camera nearest the point
   ViewMetricValues all;        // every t in view: per-point mean distance, then RMS
+  // Per map point, in input order: its `all` distance d_i = mean_t ||m* - f_t||,
+  // NaN when the point was never seen or no ray of its hit the GT. The
+  // report colours the map by it.
+  std::vector<float> point_ame_all;
 };
 
 // The view-based metrics of an estimated map seen from estimated poses,

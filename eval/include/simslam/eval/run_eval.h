@@ -1,0 +1,82 @@
+// `simslam eval run`: every metric of one SLAM run against its dataset
+// (trajectory, AME_nn, view-based AME/RME, depth, tracked fraction), gathered
+// into metrics.json and the data report.html draws.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "simslam/core/camera.h"
+#include "simslam/eval/depth_metric.h"
+#include "simslam/eval/map_metric.h"
+#include "simslam/eval/report_html.h"
+#include "simslam/eval/trajectory.h"
+#include "simslam/eval/view_metric.h"
+
+namespace simslam {
+
+// What eval needs from SEQ/calibration.yaml. The file is the generator's and
+// grows with it, so only the intrinsics are required and other keys are
+// ignored.
+struct SequenceCalibration {
+  CameraModel camera;
+  double depth_scale = 5000.0;        // depth/<t>.png units per metre
+  std::optional<double> max_range_m;  // `max_range`, when the file gives the sensor's range
+};
+
+// Reads width, height, fx, fy, cx, cy (required), distortion + coeffs,
+// depth_scale and max_range (optional). InputError "file:line: key: problem".
+SequenceCalibration ReadSequenceCalibration(const std::string& path);
+
+struct RunEvalOptions {
+  // Trajectory metrics and the alignment that also moves the map into the GT
+  // world (SE3 by default: a SLAM's world frame is its own).
+  TrajectoryEvalOptions trajectory;
+  MapEvalOptions map;
+  // max_range_m is replaced by the calibration's max_range when it has one
+  // and max_range_from_calibration is set.
+  ViewMetricOptions view;
+  bool max_range_from_calibration = true;
+  // png_scale is replaced by the calibration's depth_scale.
+  DepthEvalOptions depth;
+  // Voxel size when the view metric falls back to gt_cloud.ply: 5 cm, the
+  // density of the generator's GT cloud.
+  double gt_voxel_m = 0.05;
+  // Mean spacing of the GT points sampled from scene.ply when there is no
+  // gt_cloud.ply: 1 cm keeps the sampling's own NN distance (~5 mm) well
+  // under the errors of RGB-D maps; at most kMaxSampledPoints are drawn.
+  double gt_sample_spacing_m = 0.01;
+  // Points of each cloud drawn in the report's map plot: 20k keeps
+  // report.html under ~1 MB and still shows the structure of a room.
+  size_t report_points = 20000;
+  // Seeds the mesh sampling and the report's subsampling.
+  uint64_t seed = 1;
+
+  bool IsValid(std::string* why) const;
+};
+
+// A GT cloud drawn uniformly by area from a mesh's triangles, about one point
+// per spacing^2 (at least one, at most kMaxSampledPoints).
+inline constexpr size_t kMaxSampledPoints = 4'000'000;
+std::vector<Eigen::Vector3f> SampleMeshSurface(const PlyData& mesh, double spacing_m, uint64_t seed);
+
+struct RunEvalResult {
+  nlohmann::json metrics;  // the metrics.json document (docs/eval.md, kind "run")
+  ReportData report;       // what report.html shows
+};
+
+// Reads SEQ_DIR and RUN_DIR (layouts in docs/eval.md) and computes every
+// metric whose inputs exist; what is skipped is said in metrics["notes"].
+// Writes nothing. InputError without SEQ/groundtruth.txt or RUN/trajectory.txt
+// and on malformed files.
+RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir,
+                          const RunEvalOptions& options = {});
+
+// REPORT_DIR/metrics.json and REPORT_DIR/report.html, each written atomically
+// (the folder is created by the first write).
+void WriteRunReport(const std::string& report_dir, const RunEvalResult& result);
+
+}  // namespace simslam
