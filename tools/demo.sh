@@ -14,8 +14,8 @@ echo
 echo "== render: three views of the living room, both renderers"
 views=(
   "3.2 8.6 1.2 -0.240749 -0.690295 0.644243 0.224688"
-  "3.2 8.6 1.2 0.5 -0.5 0.5 -0.5"
-  "3.2 8.6 1.2 -0.653281 -0.270598 0.270598 0.653281"
+  "3.2 8.6 1.2 -0.593147 -0.427369 0.398857 0.553576"
+  "3.2 8.6 1.2 0.198727 -0.703545 0.656609 -0.185469"
 )
 for i in "${!views[@]}"; do
   "$simslam" render default --pose "${views[$i]}" --preset quality --out "$out/render/view$i" >/dev/null
