@@ -42,9 +42,12 @@ void RunRender(benchmark::State& state, RenderOptions options, const std::string
   const CameraModel camera;  // 640x480, TUM fr1 intrinsics
   const SE3d T_world_camera = LivingRoomView(scene);
   uint64_t rays = 0;
+  // One frame reused across iterations, as a dataset writer renders a
+  // sequence: its images are allocated once, not page-faulted every frame.
+  Frame frame;
   const double cpu_start = ProcessCpuSeconds();
   for (auto _ : state) {
-    Frame frame = renderer->Render(camera, T_world_camera);
+    renderer->Render(camera, T_world_camera, &frame);
     rays += frame.rays_traced;
     benchmark::DoNotOptimize(frame.depth_z.data.data());
   }

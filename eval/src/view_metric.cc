@@ -35,6 +35,10 @@ class MeshRaycaster : public GroundTruthRaycaster {
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw InputError("embree: cannot create a device");
     scene_ = rtcNewScene(device_);
+    // Watertight intersection: without it a ray through an edge shared by
+    // two triangles can slip through and report the surface behind, which
+    // here reads as a metre-sized map error at every mesh seam.
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
     RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
         geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));

@@ -134,4 +134,19 @@ uint64_t LightGrid::Mask(const Eigen::Vector3f& p_world) const {
   return cells_[(static_cast<size_t>(k) * ny_ + j) * nx_ + i];
 }
 
+uint64_t LightGrid::MaskInBox(const Box3& box_world) const {
+  if (cells_.empty() || box_world.Empty()) return all_;
+  const Eigen::Vector3f lo = (box_world.min - origin_) * inv_cell_,
+                        hi = (box_world.max - origin_) * inv_cell_;
+  if ((lo.array() < 0.f).any() || hi.x() >= nx_ || hi.y() >= ny_ || hi.z() >= nz_) return all_;
+  uint64_t bits = 0;
+  for (int k = static_cast<int>(lo.z()); k <= static_cast<int>(hi.z()); ++k) {
+    for (int j = static_cast<int>(lo.y()); j <= static_cast<int>(hi.y()); ++j) {
+      for (int i = static_cast<int>(lo.x()); i <= static_cast<int>(hi.x()); ++i)
+        bits |= cells_[(static_cast<size_t>(k) * ny_ + j) * nx_ + i];
+    }
+  }
+  return bits;
+}
+
 }  // namespace simslam

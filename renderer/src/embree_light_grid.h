@@ -29,6 +29,9 @@ class LightGrid {
 
   // Bit l set = light l may reach `p_world`. Points outside the grid see all.
   uint64_t Mask(const Eigen::Vector3f& p_world) const;
+  // The union of Mask over every point of `box_world` (all lights when part
+  // of it is outside the grid): the lights that may reach an object inside.
+  uint64_t MaskInBox(const Box3& box_world) const;
 
  private:
   Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();

@@ -132,6 +132,13 @@ void SetRay(RTCRay16* rays, int lane, const Eigen::Vector3f& origin, const Eigen
   rays->flags[lane] = 0;
 }
 
+// The normals of a camera-ray hit.
+struct HitNormals {
+  Eigen::Vector3f n_geo;   // geometric normal, facing the ray origin
+  Eigen::Vector3f n;       // unit shading normal, same side as n_geo
+  bool back_face = false;  // the geometric normal pointed away from the viewer
+};
+
 // A camera-ray hit made ready for shading.
 struct SurfacePoint {
   Eigen::Vector3f p;      // world position
@@ -142,6 +149,25 @@ struct SurfacePoint {
   Eigen::Vector3f emission;
 };
 
+// Unit normals of a hit on `mesh`, turned to face the ray direction `dir`.
+HitNormals FacingNormal(const MeshShading& mesh, unsigned prim, float u, float v,
+                        const Eigen::Vector3f& dir) {
+  HitNormals out;
+  out.n_geo = mesh.face_normals[prim];
+  out.back_face = out.n_geo.dot(dir) > 0.f;
+  if (out.back_face) out.n_geo = -out.n_geo;
+  out.n = out.n_geo;
+  if (mesh.normals.empty()) return out;
+  const Eigen::Vector3i& tri = mesh.triangles[prim];
+  Eigen::Vector3f n =
+      (1.f - u - v) * mesh.normals[tri[0]] + u * mesh.normals[tri[1]] + v * mesh.normals[tri[2]];
+  const float norm = n.norm();
+  if (!(norm > 1e-12f)) return out;
+  n /= norm;
+  out.n = n.dot(out.n_geo) < 0.f ? Eigen::Vector3f(-n) : n;
+  return out;
+}
+
 class EmbreeRenderer final : public Renderer {
  public:
   EmbreeRenderer(const Scene& scene, const RenderOptions& options);
@@ -150,20 +176,18 @@ class EmbreeRenderer final : public Renderer {
   EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
 
   Frame Render(const CameraModel& camera, const SE3d& T_world_camera) override;
+  void Render(const CameraModel& camera, const SE3d& T_world_camera, Frame* frame) override;
   std::string name() const override { return "embree"; }
 
  private:
   void RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end, TileStats* stats) const;
   // Shades camera sample `sample` of a packet and adds each lane's radiance
   // to `radiance`; `spread` is each lane's pixel-cone angle in radians,
-  // `keys` each pixel's stratum key.
+  // `keys` each pixel's stratum key; `normals`, when not null, each lane's
+  // normals already computed for these hits (the centre rays' ground truth).
   void ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
-                   const uint64_t* keys, std::optional<Rng>* rngs, Eigen::Vector3f* radiance,
-                   TileStats* stats) const;
-  // Unit shading normal facing the ray; sets *back_face when the geometric
-  // normal pointed away from the viewer.
-  Eigen::Vector3f FacingNormal(const MeshShading& mesh, unsigned prim, float u, float v,
-                               const Eigen::Vector3f& dir, Eigen::Vector3f* n_geo, bool* back_face) const;
+                   const uint64_t* keys, const HitNormals* normals, std::optional<Rng>* rngs,
+                   Eigen::Vector3f* radiance, TileStats* stats) const;
   void Intersect(const int* valid, RTCRayHit16* packet, bool coherent) const;
   void Occluded(const int* valid, RTCRay16* packet) const;
 
@@ -292,23 +316,13 @@ void EmbreeRenderer::Occluded(const int* valid, RTCRay16* packet) const {
   rtcOccluded16(valid, scene_, &context, packet);
 }
 
-Eigen::Vector3f EmbreeRenderer::FacingNormal(const MeshShading& mesh, unsigned prim, float u, float v,
-                                             const Eigen::Vector3f& dir, Eigen::Vector3f* n_geo,
-                                             bool* back_face) const {
-  *n_geo = mesh.face_normals[prim];
-  *back_face = n_geo->dot(dir) > 0.f;
-  if (*back_face) *n_geo = -*n_geo;
-  if (mesh.normals.empty()) return *n_geo;
-  const Eigen::Vector3i& tri = mesh.triangles[prim];
-  Eigen::Vector3f n =
-      (1.f - u - v) * mesh.normals[tri[0]] + u * mesh.normals[tri[1]] + v * mesh.normals[tri[2]];
-  const float norm = n.norm();
-  if (!(norm > 1e-12f)) return *n_geo;
-  n /= norm;
-  return n.dot(*n_geo) < 0.f ? Eigen::Vector3f(-n) : n;
+Frame EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camera) {
+  Frame frame;
+  Render(camera, T_world_camera, &frame);
+  return frame;
 }
 
-Frame EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camera) {
+void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camera, Frame* frame_out) {
   std::string why;
   if (!camera.IsValid(&why)) throw InputError("camera: " + why);
   if (!T_world_camera.Matrix().allFinite()) throw InputError("T_world_camera: not finite");
@@ -317,16 +331,21 @@ Frame EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_came
     table_camera_ = camera;
   }
 
+  // Every pixel of every image is written below, so reused images need no
+  // clearing.
   const int width = camera.width, height = camera.height;
-  Frame frame;
-  frame.depth_z = ImageF32(width, height, 1);
-  frame.range = ImageF32(width, height, 1);
-  frame.normal = ImageF32(width, height, 3);
-  frame.instance = ImageU16(width, height, 1);
-  frame.semantic = ImageU16(width, height, 1);
-  if (!options_.gt_only) {
-    frame.rgb_linear = ImageF32(width, height, 3);
-    frame.rgb = ImageRgb8(width, height, 3);
+  Frame& frame = *frame_out;
+  ReshapeImage(width, height, 1, &frame.depth_z);
+  ReshapeImage(width, height, 1, &frame.range);
+  ReshapeImage(width, height, 3, &frame.normal);
+  ReshapeImage(width, height, 1, &frame.instance);
+  ReshapeImage(width, height, 1, &frame.semantic);
+  if (options_.gt_only) {
+    frame.rgb_linear = ImageF32();
+    frame.rgb = ImageRgb8();
+  } else {
+    ReshapeImage(width, height, 3, &frame.rgb_linear);
+    ReshapeImage(width, height, 3, &frame.rgb);
   }
 
   FrameContext fc;
@@ -354,7 +373,6 @@ Frame EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_came
   });
   frame.rays_traced = rays;
   frame.back_face_fraction = hits > 0 ? static_cast<float>(static_cast<double>(back_face_hits) / hits) : 0.f;
-  return frame;
 }
 
 void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end,
@@ -365,6 +383,19 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
   alignas(64) RTCRayHit16 primary;
   int lane_x[kPacket], lane_y[kPacket];
   int valid_count = 0;
+  // Field by field rather than SetRay lane by lane: the loops over the
+  // fields that are equal in every lane compile to a few vector stores.
+  for (int i = 0; i < kPacket; ++i) {
+    primary.ray.org_x[i] = fc.p_world_camera.x();
+    primary.ray.org_y[i] = fc.p_world_camera.y();
+    primary.ray.org_z[i] = fc.p_world_camera.z();
+    primary.ray.tnear[i] = 0.f;
+    primary.ray.tfar[i] = kInfinity;
+    primary.ray.time[i] = 0.f;
+    primary.ray.mask[i] = kMaskCamera | kMaskOccluder;
+    primary.ray.id[i] = static_cast<unsigned>(i);
+    primary.ray.flags[i] = 0;
+  }
   for (int i = 0; i < kPacket; ++i) {
     lane_x[i] = bx + i % kBlock;
     lane_y[i] = by + i / kBlock;
@@ -374,29 +405,39 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
     const Eigen::Vector3f d_world = inside
                                         ? Eigen::Vector3f(fc.R_world_camera * table.at(lane_x[i], lane_y[i]))
                                         : Eigen::Vector3f::UnitZ();
-    SetRay(&primary.ray, i, fc.p_world_camera, d_world, kInfinity, kMaskCamera | kMaskOccluder);
+    primary.ray.dir_x[i] = d_world.x();
+    primary.ray.dir_y[i] = d_world.y();
+    primary.ray.dir_z[i] = d_world.z();
   }
   Intersect(valid, &primary, true);
   stats->rays += valid_count;
 
-  // Ground truth from the centre rays.
+  // Ground truth from the centre rays; misses are written as 0 because the
+  // images may be reused from the previous frame.
+  HitNormals normals[kPacket];
   for (int i = 0; i < kPacket; ++i) {
-    if (!valid[i] || primary.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-    const int x = lane_x[i], y = lane_y[i];
+    if (!valid[i]) continue;
+    const size_t pixel = static_cast<size_t>(lane_y[i]) * table.width + lane_x[i];
+    float* normal = &frame.normal.data[3 * pixel];
+    if (primary.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+      frame.range.data[pixel] = 0.f;
+      frame.depth_z.data[pixel] = 0.f;
+      normal[0] = normal[1] = normal[2] = 0.f;
+      frame.instance.data[pixel] = 0;
+      frame.semantic.data[pixel] = 0;
+      continue;
+    }
     const MeshShading& mesh = meshes_[primary.hit.geomID[i]];
     const Eigen::Vector3f dir(primary.ray.dir_x[i], primary.ray.dir_y[i], primary.ray.dir_z[i]);
-    Eigen::Vector3f n_geo;
-    bool back_face = false;
-    const Eigen::Vector3f n = FacingNormal(mesh, primary.hit.primID[i], primary.hit.u[i], primary.hit.v[i],
-                                           dir, &n_geo, &back_face);
+    normals[i] = FacingNormal(mesh, primary.hit.primID[i], primary.hit.u[i], primary.hit.v[i], dir);
     const float t = primary.ray.tfar[i];
-    frame.range.at(x, y) = t;
-    frame.depth_z.at(x, y) = t * table.at(x, y).z();
-    for (int k = 0; k < 3; ++k) frame.normal.at(x, y, k) = n[k];
-    frame.instance.at(x, y) = mesh.instance_id;
-    frame.semantic.at(x, y) = mesh.semantic;
+    frame.range.data[pixel] = t;
+    frame.depth_z.data[pixel] = t * table.z_over_range[pixel];
+    for (int k = 0; k < 3; ++k) normal[k] = normals[i].n[k];
+    frame.instance.data[pixel] = mesh.instance_id;
+    frame.semantic.data[pixel] = mesh.semantic;
     ++stats->hits;
-    stats->back_face_hits += back_face;
+    stats->back_face_hits += normals[i].back_face;
   }
   if (options_.gt_only) return;
 
@@ -420,7 +461,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
     spread[i] = (table.at(xn, y) - table.at(x, y)).norm() / std::sqrt(static_cast<float>(spp));
   }
   if (spp == 1) {
-    ShadePacket(valid, primary, 0, spread, keys, rngs, radiance, stats);
+    ShadePacket(valid, primary, 0, spread, keys, normals, rngs, radiance, stats);
   } else {
     alignas(64) RTCRayHit16 sample_rays;
     for (int s = 0; s < spp; ++s) {
@@ -447,7 +488,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
       }
       Intersect(valid, &sample_rays, true);
       stats->rays += valid_count;
-      ShadePacket(valid, sample_rays, s, spread, keys, rngs, radiance, stats);
+      ShadePacket(valid, sample_rays, s, spread, keys, nullptr, rngs, radiance, stats);
     }
   }
 
@@ -465,8 +506,8 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
 }
 
 void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
-                                 const uint64_t* keys, std::optional<Rng>* rngs, Eigen::Vector3f* radiance,
-                                 TileStats* stats) const {
+                                 const uint64_t* keys, const HitNormals* normals, std::optional<Rng>* rngs,
+                                 Eigen::Vector3f* radiance, TileStats* stats) const {
   SurfacePoint points[kPacket];
   bool lit[kPacket];
   int lit_count = 0;
@@ -480,8 +521,9 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
     const float u = hits.hit.u[i], v = hits.hit.v[i], t = hits.ray.tfar[i];
     const Eigen::Vector3f dir(hits.ray.dir_x[i], hits.ray.dir_y[i], hits.ray.dir_z[i]);
     SurfacePoint& sp = points[i];
-    bool back_face = false;
-    sp.n = FacingNormal(mesh, prim, u, v, dir, &sp.n_geo, &back_face);
+    const HitNormals hit_normals = normals ? normals[i] : FacingNormal(mesh, prim, u, v, dir);
+    sp.n_geo = hit_normals.n_geo;
+    sp.n = hit_normals.n;
     sp.p = Eigen::Vector3f(hits.ray.org_x[i], hits.ray.org_y[i], hits.ray.org_z[i]) + t * dir;
     sp.wo = -dir;
     const Eigen::Vector3i& tri = mesh.triangles[prim];

@@ -21,12 +21,16 @@
 // - RGB: Lambert + normalised Blinn-Phong from every scene light (area
 //   lights as a one-sided point at their centre; no shadows, no AO), plus
 //   Scene::ambient * albedo and emission, times exposure, then the shared
-//   ToneMapToSrgb8. The lit pass runs after the ground-truth pass with an
+//   ToneMapToSrgb8. With light_culling each mesh is lit only by the lights
+//   that the Embree light grid (built once at upload) lets reach its
+//   bounds, so lamps in other rooms neither cost time nor shine through
+//   walls. The lit pass runs after the ground-truth pass with an
 //   equal-depth test, so each visible fragment is shaded once whatever the
 //   overdraw. samples_per_pixel > 1 renders RGB with that many MSAA samples
 //   (capped by GL_MAX_SAMPLES) after a depth-only pass; area_light_samples,
 //   ao_*, tile_size and seed do not apply (the output is deterministic), and
 //   Frame::rays_traced stays 0. gt_only skips the lighting.
+#include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
@@ -41,8 +45,10 @@
 #include <vector>
 
 #include "backends.h"
+#include "embree_light_grid.h"
 #include "gl_context.h"
 #include "osmesa_shaders.h"
+#include "shading.h"
 #include "simslam/core/error.h"
 #include "simslam/renderer/sensor.h"
 
@@ -66,8 +72,15 @@ struct GpuMesh {
   GLuint index_buffer = 0;
   GLsizei index_count = 0;
   int material = 0;
-  bool has_uvs = false;    // a texture without uvs is not applied, as in embree
-  GLuint ids[2] = {0, 0};  // instance id, semantic class
+  bool has_uvs = false;         // a texture without uvs is not applied, as in embree
+  GLuint ids[2] = {0, 0};       // instance id, semantic class
+  uint64_t light_mask = ~0ull;  // bit l set = scene light l may reach this mesh
+};
+
+// The lights as the colour shader's uniform arrays encode them.
+struct LightUniforms {
+  std::vector<Eigen::Vector4f> position;
+  std::vector<Eigen::Vector3f> axis, power, cone;
 };
 
 // Framebuffers for one image size: the single-sample MRT target and, for
@@ -147,6 +160,47 @@ Eigen::Matrix4f ClipFromCamera(const CameraModel& camera) {
   return P.cast<float>();
 }
 
+// Per scene mesh, the lights that may reach it: the union of the light
+// grid's cells over its bounds. The grid needs a BVH, so the non-emissive
+// meshes (the occluders, as in the ray tracer) go into a throwaway Embree
+// scene; only the masks are kept.
+std::vector<uint64_t> MeshLightMasks(const Scene& scene) {
+  RTCDevice device = rtcNewDevice(nullptr);
+  if (!device) return std::vector<uint64_t>(scene.meshes.size(), ~0ull);
+  RTCScene bvh = rtcNewScene(device);
+  rtcSetSceneFlags(bvh, RTC_SCENE_FLAG_ROBUST);
+  for (const Mesh& mesh : scene.meshes) {
+    if (mesh.triangles.empty() || scene.materials[mesh.material].emission.maxCoeff() > 0.f) continue;
+    RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+      for (int k = 0; k < 3; ++k) vertices[3 * i + k] = mesh.positions[i][k];
+    }
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
+    }
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(bvh, geometry);
+    rtcReleaseGeometry(geometry);
+  }
+  rtcCommitScene(bvh);
+  std::vector<shading::LightShape> lights;
+  for (const Light& light : scene.lights) lights.emplace_back(light);
+  const LightGrid grid(bvh, ~0u, lights, scene.Bounds());
+  std::vector<uint64_t> masks;
+  for (const Mesh& mesh : scene.meshes) {
+    Box3 bounds;
+    for (const Eigen::Vector3f& p : mesh.positions) bounds.Extend(p);
+    masks.push_back(grid.MaskInBox(bounds));
+  }
+  rtcReleaseScene(bvh);
+  rtcReleaseDevice(device);
+  return masks;
+}
+
 bool SameIntrinsics(const CameraModel& a, const CameraModel& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx &&
          a.cy == b.cy;
@@ -157,11 +211,15 @@ class OsmesaRenderer final : public Renderer {
   // GL objects are not deleted one by one: destroying the context frees them.
   OsmesaRenderer(const Scene& scene, const RenderOptions& options);
   Frame Render(const CameraModel& camera, const SE3d& T_world_camera) override;
+  void Render(const CameraModel& camera, const SE3d& T_world_camera, Frame* frame) override;
   std::string name() const override { return "osmesa"; }
 
  private:
   void UploadScene(const Scene& scene);
   void SetLightUniforms(const Scene& scene);
+  // Uploads the lights of `mask` to the colour program, unless they are
+  // the ones uploaded last.
+  void UploadLights(uint64_t mask);
   void EnsureTargets(int width, int height);
   void DeleteTargets();
   void DrawMeshes(GLuint program, bool bind_materials);
@@ -175,6 +233,10 @@ class OsmesaRenderer final : public Renderer {
   GLuint gt_program_ = 0;     // ground truth, and the depth pre-pass for colour
   GLuint color_program_ = 0;  // radiance, shading only the visible fragments
   std::vector<GpuMesh> meshes_;
+  LightUniforms lights_;          // every scene light
+  LightUniforms mesh_lights_;     // the subset of the last UploadLights, compacted
+  uint64_t uploaded_lights_ = 0;  // its mask
+  bool lights_uploaded_ = false;
   std::vector<GLuint> textures_;
   Targets targets_;
   int max_samples_ = 1;
@@ -222,7 +284,11 @@ void OsmesaRenderer::UploadScene(const Scene& scene) {
   }
   std::vector<OsmesaVertex> vertices;
   std::vector<uint32_t> indices;
-  for (const Mesh& mesh : scene.meshes) {
+  const std::vector<uint64_t> light_masks = options_.light_culling && !options_.gt_only
+                                                ? MeshLightMasks(scene)
+                                                : std::vector<uint64_t>(scene.meshes.size(), ~0ull);
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
     if (mesh.triangles.empty()) continue;
     vertices.clear();
     indices.clear();
@@ -233,6 +299,7 @@ void OsmesaRenderer::UploadScene(const Scene& scene) {
     gpu.has_uvs = !mesh.uvs.empty();
     gpu.ids[0] = mesh.instance_id;
     gpu.ids[1] = static_cast<GLuint>(mesh.semantic);
+    gpu.light_mask = light_masks[m];
     glGenVertexArrays(1, &gpu.vao);
     glBindVertexArray(gpu.vao);
     glGenBuffers(1, &gpu.vertex_buffer);
@@ -259,8 +326,8 @@ void OsmesaRenderer::UploadScene(const Scene& scene) {
 
 void OsmesaRenderer::SetLightUniforms(const Scene& scene) {
   // See the shader for the encoding; falloffs follow shading::SampleLight.
-  std::vector<Eigen::Vector4f> position;
-  std::vector<Eigen::Vector3f> axis, power, cone;
+  std::vector<Eigen::Vector4f>& position = lights_.position;
+  std::vector<Eigen::Vector3f>&axis = lights_.axis, &power = lights_.power, &cone = lights_.cone;
   for (const Light& light : scene.lights) {
     const Eigen::Vector3f direction = light.direction.normalized();
     Eigen::Vector3f rgb = light.color * light.intensity;
@@ -290,16 +357,34 @@ void OsmesaRenderer::SetLightUniforms(const Scene& scene) {
     cone.push_back(falloff);
   }
   glUseProgram(color_program_);
-  const auto count = static_cast<GLsizei>(position.size());
-  if (count > 0) {
-    glUniform4fv(glGetUniformLocation(color_program_, "light_position"), count, position[0].data());
-    glUniform3fv(glGetUniformLocation(color_program_, "light_axis"), count, axis[0].data());
-    glUniform3fv(glGetUniformLocation(color_program_, "light_power"), count, power[0].data());
-    glUniform3fv(glGetUniformLocation(color_program_, "light_cone"), count, cone[0].data());
-  }
   glUniform1f(glGetUniformLocation(color_program_, "ambient"), ambient_);
   glUniform1f(glGetUniformLocation(color_program_, "exposure"), options_.exposure);
   glUniform1i(glGetUniformLocation(color_program_, "albedo_texture"), 0);
+}
+
+void OsmesaRenderer::UploadLights(uint64_t mask) {
+  if (lights_uploaded_ && mask == uploaded_lights_) return;
+  lights_uploaded_ = true;
+  uploaded_lights_ = mask;
+  LightUniforms& out = mesh_lights_;
+  out.position.clear();
+  out.axis.clear();
+  out.power.clear();
+  out.cone.clear();
+  for (size_t l = 0; l < lights_.position.size(); ++l) {
+    if (!((mask >> l) & 1)) continue;
+    out.position.push_back(lights_.position[l]);
+    out.axis.push_back(lights_.axis[l]);
+    out.power.push_back(lights_.power[l]);
+    out.cone.push_back(lights_.cone[l]);
+  }
+  const auto count = static_cast<GLsizei>(out.position.size());
+  glUniform1i(glGetUniformLocation(color_program_, "light_count"), count);
+  if (count == 0) return;
+  glUniform4fv(glGetUniformLocation(color_program_, "light_position"), count, out.position[0].data());
+  glUniform3fv(glGetUniformLocation(color_program_, "light_axis"), count, out.axis[0].data());
+  glUniform3fv(glGetUniformLocation(color_program_, "light_power"), count, out.power[0].data());
+  glUniform3fv(glGetUniformLocation(color_program_, "light_cone"), count, out.cone[0].data());
 }
 
 void OsmesaRenderer::DeleteTargets() {
@@ -368,6 +453,7 @@ void OsmesaRenderer::DrawMeshes(GLuint program, bool bind_materials) {
       const bool textured = material.texture >= 0 && mesh.has_uvs;
       glUniform1i(has_texture, textured);
       if (textured) glBindTexture(GL_TEXTURE_2D, textures_[material.texture]);
+      UploadLights(mesh.light_mask);
     }
     glBindVertexArray(mesh.vao);
     glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
@@ -376,6 +462,12 @@ void OsmesaRenderer::DrawMeshes(GLuint program, bool bind_materials) {
 }
 
 Frame OsmesaRenderer::Render(const CameraModel& camera, const SE3d& T_world_camera) {
+  Frame frame;
+  Render(camera, T_world_camera, &frame);
+  return frame;
+}
+
+void OsmesaRenderer::Render(const CameraModel& camera, const SE3d& T_world_camera, Frame* frame) {
   std::string why;
   if (!camera.IsValid(&why)) throw InputError("renderer 'osmesa': camera: " + why);
   if (camera.distortion != DistortionModel::kNone) {
@@ -450,9 +542,7 @@ Frame OsmesaRenderer::Render(const CameraModel& camera, const SE3d& T_world_came
                         GL_COLOR_BUFFER_BIT, GL_NEAREST);
     }
   }
-  Frame frame;
-  ReadBack(camera, &frame);
-  return frame;
+  ReadBack(camera, frame);
 }
 
 void OsmesaRenderer::ReadBack(const CameraModel& camera, Frame* frame) {
@@ -478,12 +568,19 @@ void OsmesaRenderer::ReadBack(const CameraModel& camera, Frame* frame) {
   glReadBuffer(GL_COLOR_ATTACHMENT0 + kIdsOutput);
   glReadPixels(0, 0, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_SHORT, ids.data());
 
-  if (with_color) frame->rgb_linear = ImageF32(w, h, 3);
-  frame->depth_z = ImageF32(w, h, 1);
-  frame->range = ImageF32(w, h, 1);
-  frame->normal = ImageF32(w, h, 3);
-  frame->instance = ImageU16(w, h, 1);
-  frame->semantic = ImageU16(w, h, 1);
+  // Every value is written below, so a reused frame needs no clearing.
+  if (with_color) {
+    ReshapeImage(w, h, 3, &frame->rgb_linear);
+  } else {
+    frame->rgb_linear = ImageF32();
+    frame->rgb = ImageRgb8();
+  }
+  ReshapeImage(w, h, 1, &frame->depth_z);
+  ReshapeImage(w, h, 1, &frame->range);
+  ReshapeImage(w, h, 3, &frame->normal);
+  ReshapeImage(w, h, 1, &frame->instance);
+  ReshapeImage(w, h, 1, &frame->semantic);
+  frame->rays_traced = 0;
   std::vector<int> row_hits(h, 0), row_back_faces(h, 0);
   tbb::parallel_for(0, h, [&](int y) {
     for (size_t i = static_cast<size_t>(y) * w; i < static_cast<size_t>(y + 1) * w; ++i) {
@@ -491,7 +588,14 @@ void OsmesaRenderer::ReadBack(const CameraModel& camera, Frame* frame) {
         for (int k = 0; k < 3; ++k) frame->rgb_linear.data[i * 3 + k] = radiance[i * 4 + k];
       }
       const float depth_z = normal_depth[i * 4 + 3];
-      if (depth_z <= 0.0f) continue;  // cleared: no hit, every channel stays 0
+      if (depth_z <= 0.0f) {  // cleared: no hit, 0 in every channel
+        for (int k = 0; k < 3; ++k) frame->normal.data[i * 3 + k] = 0.0f;
+        frame->depth_z.data[i] = 0.0f;
+        frame->range.data[i] = 0.0f;
+        frame->instance.data[i] = 0;
+        frame->semantic.data[i] = 0;
+        continue;
+      }
       for (int k = 0; k < 3; ++k) frame->normal.data[i * 3 + k] = normal_depth[i * 4 + k];
       frame->depth_z.data[i] = depth_z;
       frame->range.data[i] = depth_z / rays_.z_over_range[i];

@@ -62,6 +62,9 @@ uniform float exposure;
 // whose "position" is the unit direction towards it, so d2 = 1), and the
 // emission falloff x = clamp((cos_emit - cone.x) * cone.y, 0, 1), smoothed
 // when cone.z = 1 (spot), linear for area lights, 1 for point and sun.
+// Each mesh gets only the lights that can reach it (light_count of them,
+// chosen at upload): the loop costs most of the colour pass per light.
+uniform int light_count;
 uniform vec4 light_position[LIGHT_ARRAY_SIZE];
 uniform vec3 light_axis[LIGHT_ARRAY_SIZE];   // unit emission direction
 uniform vec3 light_power[LIGHT_ARRAY_SIZE];  // colour * intensity (* area for area lights)
@@ -90,7 +93,7 @@ void main() {
   vec3 v = normalize(camera_position_world - v_position_world);
   vec3 radiance = albedo * ambient + emission;
   vec3 diffuse = albedo / kPi;
-  for (int i = 0; i < LIGHT_COUNT; ++i) {
+  for (int i = 0; i < light_count; ++i) {
     vec3 d = light_position[i].xyz - v_position_world * light_position[i].w;
     float d2 = max(dot(d, d), 1e-4);
     vec3 l = d * inversesqrt(d2);
@@ -139,7 +142,6 @@ GLuint BuildOsmesaProgram(bool write_color, bool write_gt, int light_count) {
   define("RADIANCE_OUTPUT", kRadianceOutput);
   define("NORMAL_DEPTH_OUTPUT", kNormalDepthOutput);
   define("IDS_OUTPUT", kIdsOutput);
-  define("LIGHT_COUNT", static_cast<unsigned>(light_count));
   define("LIGHT_ARRAY_SIZE", static_cast<unsigned>(std::max(light_count, 1)));  // GLSL has no empty arrays
   const GLuint vertex = CompileShader(GL_VERTEX_SHADER, header + kVertexShader);
   const GLuint fragment = CompileShader(GL_FRAGMENT_SHADER, header + kFragmentShader);

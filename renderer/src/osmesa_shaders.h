@@ -19,9 +19,9 @@ inline constexpr GLuint kNormalAttribute = 1;
 inline constexpr GLuint kUvAttribute = 2;
 inline constexpr GLuint kColorAttribute = 3;
 
-// Lights are uniform arrays sized at compile time (the loop over them is
-// unrolled); scenes with more are rejected with an InputError (the
-// procedural apartments have one or two per room).
+// Lights are uniform arrays sized at compile time, of which each draw uses
+// the first `light_count`; scenes with more are rejected with an InputError
+// (the procedural apartments have one or two per room).
 inline constexpr int kMaxOsmesaLights = 64;
 
 // Compiles and links the program; write_color and write_gt select the

@@ -30,6 +30,18 @@ struct Frame {
   float back_face_fraction = 0.f;  // centre-ray hits on back faces / all hits; near 1 = camera inside geometry
 };
 
+// Makes *image width x height x channels, keeping its allocation when it
+// already has that many values; the contents are then stale, for backends
+// that overwrite every value (Renderer::Render into a reused Frame).
+template <typename T>
+void ReshapeImage(int width, int height, int channels, Image<T>* image) {
+  const size_t size = static_cast<size_t>(width) * height * channels;
+  if (image->data.size() != size) image->data.assign(size, T{});
+  image->width = width;
+  image->height = height;
+  image->channels = channels;
+}
+
 struct RenderOptions {
   std::string preset = "quality";  // "fast" (1 spp, hard shadows, no AO) or "quality"; fields below override
   int samples_per_pixel = 4;       // stratified jittered RGB supersampling (GT stays 1 centre ray)
@@ -54,6 +66,13 @@ class Renderer {
  public:
   virtual ~Renderer() = default;
   virtual Frame Render(const CameraModel& camera, const SE3d& T_world_camera) = 0;
+  // The same render into *frame, reusing its images when their sizes already
+  // match: a caller that renders many frames skips allocating and
+  // page-faulting fresh images every time (~15% of a GT-only frame). Every
+  // field of *frame is overwritten. The default only forwards.
+  virtual void Render(const CameraModel& camera, const SE3d& T_world_camera, Frame* frame) {
+    *frame = Render(camera, T_world_camera);
+  }
   virtual std::string name() const = 0;
 };
 
