@@ -235,8 +235,8 @@ void RunRun(RunArgs& args) {
   PrintRunValue("AME_nn", m["ame_nn"], "m");
   PrintRunValue("AME_nn no floor", m["ame_nn_no_floor"], "m");
   const nlohmann::json none;
-  PrintRunValue("AME view (all)", m["ame_view"].is_null() ? none : m["ame_view"]["all"], "m");
-  PrintRunValue("RME view (all)", m["rme_view"].is_null() ? none : m["rme_view"]["all"], "m");
+  PrintRunValue("AME view (all)", m["ame_view"].is_null() ? none : m["ame_view"]["all"]["rmse"], "m");
+  PrintRunValue("RME view (all)", m["rme_view"].is_null() ? none : m["rme_view"]["all"]["rmse"], "m");
   PrintRunValue("depth AbsRel", m["depth"].is_null() ? none : m["depth"]["all"]["abs_rel"], "");
   std::printf("wrote %s/metrics.json and %s/report.html\n", args.out.c_str(), args.out.c_str());
 }

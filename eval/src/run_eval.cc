@@ -316,11 +316,13 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     nlohmann::json rme = nlohmann::json::object();
     nlohmann::json rme_literal = nlohmann::json::object();
     nlohmann::json n = nlohmann::json::object();
-    for (const char* pick : {"first", "last", "closest", "all"}) {
-      ame[pick] = view_json[pick]["ame"];
-      rme[pick] = view_json[pick]["rme"];
-      rme_literal[pick] = view_json[pick]["rme_literal"];
-      n[pick] = view_json[pick]["n"];
+    const std::pair<const char*, const ViewMetricValues*> picks[] = {
+        {"first", &view.first}, {"last", &view.last}, {"closest", &view.closest}, {"all", &view.all}};
+    for (const auto& [pick, values] : picks) {
+      ame[pick] = ErrorStatisticsToJson(values->ame_stats);
+      rme[pick] = ErrorStatisticsToJson(values->rme_stats);
+      rme_literal[pick] = ErrorStatisticsToJson(values->rme_literal_stats);
+      n[pick] = values->n;
       view_json.erase(pick);
     }
     view_json["n"] = n;

@@ -272,19 +272,22 @@ void AtomicMinDepth(std::atomic<uint32_t>& slot, float depth) {
 
 void Finish(const std::vector<PointAccumulator>& acc, Pick PointAccumulator::*pick,
             ViewMetricValues* values) {
-  long double ame = 0, rme = 0, rme_literal = 0;
+  std::vector<double> ame, rme, rme_literal;
   for (const PointAccumulator& a : acc) {
     if (a.hits == 0) continue;
     const Pick& p = a.*pick;
-    ame += static_cast<double>(p.ame) * p.ame;
-    rme += static_cast<double>(p.rme) * p.rme;
-    rme_literal += static_cast<double>(p.rme_literal) * p.rme_literal;
-    ++values->n;
+    ame.push_back(p.ame);
+    rme.push_back(p.rme);
+    rme_literal.push_back(p.rme_literal);
   }
+  values->n = ame.size();
   if (values->n == 0) return;
-  values->ame = static_cast<double>(std::sqrt(ame / values->n));
-  values->rme = static_cast<double>(std::sqrt(rme / values->n));
-  values->rme_literal = static_cast<double>(std::sqrt(rme_literal / values->n));
+  values->ame_stats = ComputeErrorStatistics(std::move(ame));
+  values->rme_stats = ComputeErrorStatistics(std::move(rme));
+  values->rme_literal_stats = ComputeErrorStatistics(std::move(rme_literal));
+  values->ame = values->ame_stats.rmse;
+  values->rme = values->rme_stats.rmse;
+  values->rme_literal = values->rme_literal_stats.rmse;
 }
 
 }  // namespace
@@ -398,10 +401,16 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
                           }
                           const int u = static_cast<int>(std::lround(u_f));
                           const int v = static_cast<int>(std::lround(v_f));
-                          if (u < 0 || u >= w || v < 0 || v >= h) continue;
+                          // A point just outside the image still occludes the
+                          // border pixels its splat covers: clamp it onto the
+                          // border for the z-buffer, but it is not itself seen.
+                          if (u < -radius || u >= w + radius || v < -radius || v >= h + radius) continue;
+                          const int u_in = std::clamp(u, 0, w - 1);
+                          const int v_in = std::clamp(v, 0, h - 1);
+                          AtomicMinDepth(nearest[static_cast<size_t>(v_in) * w + u_in], p_camera.z());
+                          if (u != u_in || v != v_in) continue;
                           pixel[i] = v * w + u;
                           depth[i] = p_camera.z();
-                          AtomicMinDepth(nearest[static_cast<size_t>(pixel[i])], p_camera.z());
                         }
                       });
     // Splat: a separable min filter spreads each point over its square.

@@ -139,7 +139,8 @@ assert d["matched"] == 18 and abs(d["tracked_fraction"] - 0.9) < 1e-12, d["track
 assert d["ate"]["rmse"] < 1e-6, d["ate"]
 assert d["alignment"]["type"] == "se3"
 for pick in ("first", "last", "closest", "all"):
-    assert d["ame_view"][pick] < 1e-4 and d["rme_view"][pick] < 1e-4, (pick, d["ame_view"], d["rme_view"])
+    assert d["ame_view"][pick]["rmse"] < 1e-4 and d["rme_view"][pick]["rmse"] < 1e-4, (pick, d["ame_view"], d["rme_view"])
+    assert d["ame_view"][pick]["n"] > 0 and "median" in d["ame_view"][pick], d["ame_view"][pick]
 assert d["view"]["never_seen"] == 0 and d["view"]["no_hit"] == 0, d["view"]
 assert d["ame_nn"]["rmse"] < 0.01, d["ame_nn"]
 assert "scene.ply" in d["map"]["gt_source"], d["map"]

@@ -204,7 +204,7 @@ TEST_F(EvalRunTest, KnownAnswersOfARigidlyMovedRunWithAShiftedMap) {
   // Only the far wall is in view, its points kMapShift_m in front of it.
   for (const char* pick : {"first", "last", "closest", "all"}) {
     for (const char* metric : {"ame_view", "rme_view"}) {
-      const double v = m[metric][pick].get<double>();
+      const double v = m[metric][pick]["rmse"].get<double>();
       EXPECT_GE(v, kMapShift_m - kFloatTolerance) << metric << " " << pick;
       EXPECT_LE(v, kMaxViewError_m + kFloatTolerance) << metric << " " << pick;
     }
@@ -262,7 +262,7 @@ TEST_F(EvalRunTest, FallsBackToTheSampledMeshAndToVoxels) {
   fs::remove(seq_ / "scene.ply");
   m = EvaluateAndRead();
   EXPECT_NE(m["view"]["gt_surface"].get<std::string>().find("voxels"), std::string::npos);
-  EXPECT_NEAR(m["ame_view"]["all"].get<double>(), kMapShift_m, kVoxelTolerance);
+  EXPECT_NEAR(m["ame_view"]["all"]["rmse"].get<double>(), kMapShift_m, kVoxelTolerance);
 }
 
 TEST_F(EvalRunTest, WithoutMapAndDepthTheTrajectoryIsStillScored) {

@@ -106,6 +106,24 @@ TEST(ViewMetricTest, OccludedOutOfRangeAndNoHitPointsAreCountedApart) {
   EXPECT_NEAR(r.all.ame, 2.0, kFloatTolerance);
 }
 
+// Map points just outside the image were left out of the z-buffer, so a wall
+// point at the border pixel behind such an occluder counted as seen and its
+// ray, blocked by the occluder, scored metres of error.
+TEST(ViewMetricTest, OccluderJustOutsideTheImageHidesTheBorderPixel) {
+  const auto gt = CreateMeshRaycaster(WallMesh());
+  const CameraModel camera;  // 640 x 480, fx = 525, cx = 319.5
+  // Camera at x = 2 looking along +x; camera-frame x is world -y.
+  const auto world_y_at = [&](double u, double depth) { return -(u - camera.cx) / camera.fx * depth; };
+  const std::vector<Eigen::Vector3f> map = {
+      {5.0f, static_cast<float>(world_y_at(639.0, 3.0)), 0.0f},  // on the wall, last column
+      {3.0f, static_cast<float>(world_y_at(640.4, 1.0)), 0.0f},  // 0.4 px right of the image, 1 m away
+  };
+  const std::vector<SE3d> poses = {LookingX({2, 0, 0})};
+  const ViewMetricResult r = EvaluateViewMetric(map, poses, poses, camera, *gt);
+  EXPECT_EQ(r.never_seen, 2u);
+  EXPECT_EQ(r.correspondences, 0u);
+}
+
 TEST(ViewMetricTest, MismatchedPoseCountsAreInputErrors) {
   const auto gt = CreateMeshRaycaster(WallMesh());
   EXPECT_THROW(EvaluateViewMetric({{5, 0, 0}}, {SE3d()}, {}, CameraModel{}, *gt), InputError);

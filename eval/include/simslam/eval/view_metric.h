@@ -13,6 +13,7 @@
 #include "simslam/core/camera.h"
 #include "simslam/core/ply.h"
 #include "simslam/core/pose.h"
+#include "simslam/eval/statistics.h"
 
 namespace simslam {
 
@@ -67,6 +68,9 @@ struct ViewMetricValues {
   double rme = 0.0;
   // The original literal form with M_{q_t}^-1 in both terms.
   double rme_literal = 0.0;
+  // Full statistics of the per-point distances behind the three values
+  // above (their rmse is the value).
+  ErrorStatistics ame_stats, rme_stats, rme_literal_stats;
 };
 
 struct ViewMetricResult {
