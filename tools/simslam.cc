@@ -6,8 +6,7 @@
 #include "simslam/core/error.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"simslam " SIMSLAM_VERSION
-               ": synthetic RGB-D datasets and a SLAM test harness"};
+  CLI::App app{"simslam " SIMSLAM_VERSION ": synthetic RGB-D datasets and a SLAM test harness"};
   app.require_subcommand(1);
   app.set_version_flag("--version", SIMSLAM_VERSION);
   simslam::cli::RegisterSceneCommand(app);

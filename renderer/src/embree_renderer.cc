@@ -17,6 +17,7 @@
 
 #include "backends.h"
 #include "embree_light_grid.h"
+#include "embree_mesh.h"
 #include "shading.h"
 #include "simslam/core/error.h"
 #include "simslam/core/rng.h"
@@ -266,17 +267,7 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
     if (!smooth) out.normals.clear();
     if (mesh.triangles.empty()) continue;
 
-    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-      for (int k = 0; k < 3; ++k) vertices[3 * i + k] = mesh.positions[i][k];
-    }
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
-    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-      for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
-    }
+    RTCGeometry geometry = NewTriangleGeometry(device_, mesh);
     const bool emissive = materials_[mesh.material].emission.maxCoeff() > 0.f;
     rtcSetGeometryMask(geometry, emissive ? kMaskCamera : kMaskCamera | kMaskOccluder);
     rtcCommitGeometry(geometry);

@@ -46,6 +46,7 @@
 
 #include "backends.h"
 #include "embree_light_grid.h"
+#include "embree_mesh.h"
 #include "gl_context.h"
 #include "osmesa_shaders.h"
 #include "shading.h"
@@ -171,17 +172,7 @@ std::vector<uint64_t> MeshLightMasks(const Scene& scene) {
   rtcSetSceneFlags(bvh, RTC_SCENE_FLAG_ROBUST);
   for (const Mesh& mesh : scene.meshes) {
     if (mesh.triangles.empty() || scene.materials[mesh.material].emission.maxCoeff() > 0.f) continue;
-    RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-      for (int k = 0; k < 3; ++k) vertices[3 * i + k] = mesh.positions[i][k];
-    }
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
-    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-      for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
-    }
+    RTCGeometry geometry = NewTriangleGeometry(device, mesh);
     rtcCommitGeometry(geometry);
     rtcAttachGeometry(bvh, geometry);
     rtcReleaseGeometry(geometry);

@@ -14,42 +14,18 @@
 
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
+
+using test::InputErrorMessage;
 
 using ::testing::HasSubstr;
 
 constexpr double kGeometryTolerance = 1e-12;
 
-class GridTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("simslam_grid_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-         "_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Write(const std::string& name, const std::string& bytes) const {
-    std::ofstream(Path(name), std::ios::binary) << bytes;
-    return Path(name);
-  }
-
-  std::filesystem::path dir_;
-};
-
-std::string InputErrorMessage(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected InputError";
-  return "";
-}
+class GridTest : public test::TempDirTest {};
 
 TEST(OccupancyGridTest, WorldToCellAndCellCenter) {
   const OccupancyGrid grid(10, 5, 0.5, Eigen::Vector2d(-1.0, 2.0));

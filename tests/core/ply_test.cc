@@ -14,40 +14,16 @@
 
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
 
+using test::InputErrorMessage;
+
 using ::testing::HasSubstr;
 
-class PlyTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("simslam_ply_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-         "_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Write(const std::string& name, const std::string& bytes) const {
-    std::ofstream(Path(name), std::ios::binary) << bytes;
-    return Path(name);
-  }
-
-  std::filesystem::path dir_;
-};
-
-std::string InputErrorMessage(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected InputError";
-  return "";
-}
+class PlyTest : public test::TempDirTest {};
 
 PlyData SampleMesh() {
   PlyData data;

@@ -12,9 +12,12 @@
 
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
+
+using test::InputErrorMessage;
 
 using ::testing::HasSubstr;
 
@@ -22,34 +25,7 @@ using ::testing::HasSubstr;
 constexpr double kValueRelativeTolerance = 1e-8;
 constexpr double kQuaternionTolerance = 1e-9;
 
-class TumTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("simslam_tum_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-         "_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
-
-  std::filesystem::path dir_;
-};
-
-std::string InputErrorMessage(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected InputError";
-  return "";
-}
+class TumTest : public test::TempDirTest {};
 
 TEST(SecondsToNsTest, KnownAnswers) {
   // The double nearest 1305031102.175304 is ...175303936 ns; the stamp a TUM

@@ -2,11 +2,10 @@
 // equidistant-fisheye distortion; projection, unprojection and ray tables.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace simslam {
 
@@ -21,11 +20,11 @@ const char* DistortionModelName(DistortionModel model);
 std::optional<DistortionModel> ParseDistortionModel(const std::string& name);
 
 struct CameraModel {
-  int width = 640;     // image width in pixels
-  int height = 480;    // image height in pixels
-  double fx = 525.0;   // focal length in pixels (TUM fr1 Kinect default)
+  int width = 640;    // image width in pixels
+  int height = 480;   // image height in pixels
+  double fx = 525.0;  // focal length in pixels (TUM fr1 Kinect default)
   double fy = 525.0;
-  double cx = 319.5;   // principal point; pixel centres at integer coordinates
+  double cx = 319.5;  // principal point; pixel centres at integer coordinates
   double cy = 239.5;
   DistortionModel distortion = DistortionModel::kNone;
   // radtan: {k1, k2, p1, p2, k3} (OpenCV order); equidistant: {k1, k2, k3, k4}.

@@ -26,5 +26,4 @@ inline constexpr int kExitBadInput = 2;
 
 }  // namespace simslam
 
-#define SIMSLAM_CHECK(cond) \
-  ((cond) ? (void)0 : ::simslam::CheckFailed(#cond, __FILE__, __LINE__))
+#define SIMSLAM_CHECK(cond) ((cond) ? (void)0 : ::simslam::CheckFailed(#cond, __FILE__, __LINE__))

@@ -1,22 +1,21 @@
 // 2D occupancy grids and the ROS map_server format (PGM + YAML).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace simslam {
 
 struct OccupancyGrid {
   enum Cell : int8_t { kUnknown = -1, kFree = 0, kOccupied = 100 };
 
-  int width = 0;                                   // cells along x
-  int height = 0;                                  // cells along y
-  double resolution = 0.05;                        // metres per cell
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero(); // x, y, yaw of cell (0, 0)'s lower-left corner
-  std::vector<int8_t> cells;                       // row-major, row 0 at origin y (bottom)
+  int width = 0;                                     // cells along x
+  int height = 0;                                    // cells along y
+  double resolution = 0.05;                          // metres per cell
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // x, y, yaw of cell (0, 0)'s lower-left corner
+  std::vector<int8_t> cells;                         // row-major, row 0 at origin y (bottom)
 
   OccupancyGrid() = default;
   OccupancyGrid(int w, int h, double res, const Eigen::Vector2d& origin_xy);

@@ -17,16 +17,19 @@ struct Image {
   std::vector<T> data;
 
   Image() = default;
-  Image(int w, int h, int c, T fill = T{}) : width(w), height(h), channels(c), data(static_cast<size_t>(w) * h * c, fill) {}
+  Image(int w, int h, int c, T fill = T{})
+      : width(w), height(h), channels(c), data(static_cast<size_t>(w) * h * c, fill) {}
   bool empty() const { return data.empty(); }
   T& at(int x, int y, int c = 0) { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
-  const T& at(int x, int y, int c = 0) const { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
+  const T& at(int x, int y, int c = 0) const {
+    return data[(static_cast<size_t>(y) * width + x) * channels + c];
+  }
   bool operator==(const Image& other) const = default;
 };
 
-using ImageRgb8 = Image<uint8_t>;   // 3 channels, sRGB
-using ImageU16 = Image<uint16_t>;   // 1 channel: TUM depth (x5000) or instance ids
-using ImageF32 = Image<float>;      // 1 channel depth/range in metres, or 3-channel normals
+using ImageRgb8 = Image<uint8_t>;  // 3 channels, sRGB
+using ImageU16 = Image<uint16_t>;  // 1 channel: TUM depth (x5000) or instance ids
+using ImageF32 = Image<float>;     // 1 channel depth/range in metres, or 3-channel normals
 
 // Writers pick the format from the extension (.png, .exr, .pgm, ...) and write
 // atomically (temporary file, then rename). Throw InputError on failure.
@@ -36,8 +39,8 @@ void WriteImage(const std::string& path, const ImageF32& image);  // EXR: float3
 
 // Readers check channel count and bit depth against what the caller expects
 // and throw InputError naming the file on mismatch or corruption.
-ImageRgb8 ReadImageRgb8(const std::string& path);   // grey and RGBA converted to RGB
-ImageU16 ReadImageU16(const std::string& path);     // single-channel 16-bit
+ImageRgb8 ReadImageRgb8(const std::string& path);  // grey and RGBA converted to RGB
+ImageU16 ReadImageU16(const std::string& path);    // single-channel 16-bit
 ImageF32 ReadImageF32(const std::string& path, int channels = 1);
 
 // TUM depth encoding: metres <-> uint16 at `scale` units per metre (5000),

@@ -2,12 +2,11 @@
 // xyz with optional rgb, normal and faces).
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace simslam {
 

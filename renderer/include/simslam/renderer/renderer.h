@@ -17,17 +17,18 @@ namespace simslam {
 // Everything one render produces. Ground-truth channels come from one centre
 // ray per pixel and are never filtered; pixels that hit nothing hold 0.
 struct Frame {
-  ImageF32 rgb_linear;   // 3 channels, linear radiance after exposure, before tone mapping
-  ImageRgb8 rgb;         // 3 channels, tone-mapped sRGB, 8-bit
-  ImageF32 depth_z;      // metres along the optical axis, 0 = no hit
-  ImageF32 range;        // Euclidean metres from the camera centre, 0 = no hit
-  ImageF32 normal;       // 3 channels, world-frame unit normal, 0 = no hit
-  ImageU16 instance;     // Mesh::instance_id, 0 = no hit
-  ImageU16 semantic;     // SemanticClass, 0 = no hit
+  ImageF32 rgb_linear;  // 3 channels, linear radiance after exposure, before tone mapping
+  ImageRgb8 rgb;        // 3 channels, tone-mapped sRGB, 8-bit
+  ImageF32 depth_z;     // metres along the optical axis, 0 = no hit
+  ImageF32 range;       // Euclidean metres from the camera centre, 0 = no hit
+  ImageF32 normal;      // 3 channels, world-frame unit normal, 0 = no hit
+  ImageU16 instance;    // Mesh::instance_id, 0 = no hit
+  ImageU16 semantic;    // SemanticClass, 0 = no hit
 
   // Statistics of this render, for benchmarks and sanity warnings.
-  uint64_t rays_traced = 0;        // primary, shadow and occlusion rays together
-  float back_face_fraction = 0.f;  // centre-ray hits on back faces / all hits; near 1 = camera inside geometry
+  uint64_t rays_traced = 0;  // primary, shadow and occlusion rays together
+  float back_face_fraction =
+      0.f;  // centre-ray hits on back faces / all hits; near 1 = camera inside geometry
 };
 
 // Makes *image width x height x channels, keeping its allocation when it
@@ -45,16 +46,18 @@ void ReshapeImage(int width, int height, int channels, Image<T>* image) {
 struct RenderOptions {
   std::string preset = "quality";  // "fast" (1 spp, hard shadows, no AO) or "quality"; fields below override
   int samples_per_pixel = 4;       // stratified jittered RGB supersampling (GT stays 1 centre ray)
-  int area_light_samples = 4;      // shadow rays per area light per pixel, stratified over the supersamples (1 = hard)
-  int ao_samples = 4;              // cosine-weighted AO rays per pixel, spread like area samples; 0 = off
-  float ao_distance = 0.5f;        // metres; occluders farther away do not darken
-  float exposure = 1.0f;           // linear scale before tone mapping
-  bool tone_map = true;            // filmic curve before sRGB; false = clamp
-  int tile_size = 16;              // pixels per side of a parallel tile
-  uint64_t seed = 0;               // jitter and sampling patterns
-  bool gt_only = false;            // skip RGB (rgb and rgb_linear stay empty): GT-only passes run ~3x faster
-  bool light_culling = true;       // skip lights that a coarse visibility grid (built at upload) shows cannot reach
-                                   // a point, e.g. lamps behind walls; false = reference (every light, every pixel)
+  int area_light_samples =
+      4;               // shadow rays per area light per pixel, stratified over the supersamples (1 = hard)
+  int ao_samples = 4;  // cosine-weighted AO rays per pixel, spread like area samples; 0 = off
+  float ao_distance = 0.5f;  // metres; occluders farther away do not darken
+  float exposure = 1.0f;     // linear scale before tone mapping
+  bool tone_map = true;      // filmic curve before sRGB; false = clamp
+  int tile_size = 16;        // pixels per side of a parallel tile
+  uint64_t seed = 0;         // jitter and sampling patterns
+  bool gt_only = false;      // skip RGB (rgb and rgb_linear stay empty): GT-only passes run ~3x faster
+  bool light_culling =
+      true;  // skip lights that a coarse visibility grid (built at upload) shows cannot reach
+             // a point, e.g. lamps behind walls; false = reference (every light, every pixel)
 
   // Applies the named preset's values (call before field overrides).
   static RenderOptions Preset(const std::string& name);

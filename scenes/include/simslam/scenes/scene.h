@@ -2,14 +2,13 @@
 // textures, lights, and per-object instance ids and semantic classes.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "simslam/core/image.h"
 
@@ -56,25 +55,26 @@ struct Material {
 struct Mesh {
   std::string name;
   std::vector<Eigen::Vector3f> positions;
-  std::vector<Eigen::Vector3f> normals;                // empty or one per vertex (unit)
-  std::vector<Eigen::Vector2f> uvs;                    // empty or one per vertex; v = 0 is the texture's bottom row (OpenGL/OBJ)
-  std::vector<std::array<uint8_t, 3>> colors;          // empty or one per vertex (sRGB); replace the material colour
+  std::vector<Eigen::Vector3f> normals;  // empty or one per vertex (unit)
+  std::vector<Eigen::Vector2f>
+      uvs;  // empty or one per vertex; v = 0 is the texture's bottom row (OpenGL/OBJ)
+  std::vector<std::array<uint8_t, 3>> colors;  // empty or one per vertex (sRGB); replace the material colour
   std::vector<Eigen::Vector3i> triangles;
-  int material = 0;                                    // index into Scene::materials
-  uint16_t instance_id = 0;                            // unique per object, 0 = none (background)
+  int material = 0;          // index into Scene::materials
+  uint16_t instance_id = 0;  // unique per object, 0 = none (background)
   SemanticClass semantic = SemanticClass::kUnknown;
 };
 
 struct Light {
   enum class Type { kPoint, kSpot, kArea, kSun };
   Type type = Type::kPoint;
-  Eigen::Vector3f position{0.f, 0.f, 2.5f};       // point, spot, area centre
-  Eigen::Vector3f direction{0.f, 0.f, -1.f};      // spot axis, area normal, sun travel direction (unit)
-  Eigen::Vector3f color{1.f, 1.f, 1.f};           // linear RGB
-  float intensity = 10.f;                         // point/spot: W/sr-like; area: radiance; sun: irradiance
-  float spot_inner_rad = 0.5f;                    // full intensity inside this half-angle
-  float spot_outer_rad = 0.8f;                    // zero outside this half-angle
-  Eigen::Vector3f area_u{0.5f, 0.f, 0.f};         // area light half-extent vectors (centre +- u +- v)
+  Eigen::Vector3f position{0.f, 0.f, 2.5f};   // point, spot, area centre
+  Eigen::Vector3f direction{0.f, 0.f, -1.f};  // spot axis, area normal, sun travel direction (unit)
+  Eigen::Vector3f color{1.f, 1.f, 1.f};       // linear RGB
+  float intensity = 10.f;                     // point/spot: W/sr-like; area: radiance; sun: irradiance
+  float spot_inner_rad = 0.5f;                // full intensity inside this half-angle
+  float spot_outer_rad = 0.8f;                // zero outside this half-angle
+  Eigen::Vector3f area_u{0.5f, 0.f, 0.f};     // area light half-extent vectors (centre +- u +- v)
   Eigen::Vector3f area_v{0.f, 0.5f, 0.f};
 };
 const char* LightTypeName(Light::Type type);
@@ -92,14 +92,14 @@ struct Box3 {
 
 // Floor-plan facts of a procedural scene, for statistics, tests and tours.
 struct Room {
-  std::string name;                 // "living", "bedroom_1", "corridor", ...
-  Eigen::Vector2f min, max;         // interior rectangle on the floor (inside the walls)
+  std::string name;          // "living", "bedroom_1", "corridor", ...
+  Eigen::Vector2f min, max;  // interior rectangle on the floor (inside the walls)
   float wall_height = 2.6f;
 };
 struct Door {
-  int room_a = -1, room_b = -1;     // indices into rooms
-  Eigen::Vector2f center;           // on the shared wall's centre line
-  bool along_x = true;              // opening spans x (wall is horizontal in plan)
+  int room_a = -1, room_b = -1;  // indices into rooms
+  Eigen::Vector2f center;        // on the shared wall's centre line
+  bool along_x = true;           // opening spans x (wall is horizontal in plan)
   float width = 0.9f;
   float height = 2.1f;
 };
@@ -110,9 +110,9 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Texture> textures;
   std::vector<Light> lights;
-  std::vector<Room> rooms;          // empty for scenes loaded from a file
+  std::vector<Room> rooms;  // empty for scenes loaded from a file
   std::vector<Door> doors;
-  float ambient = 0.15f;            // ambient/sky radiance, so unlit corners are not black
+  float ambient = 0.15f;  // ambient/sky radiance, so unlit corners are not black
 
   size_t TriangleCount() const;
   size_t VertexCount() const;
