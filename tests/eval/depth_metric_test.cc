@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "simslam/core/error.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
@@ -95,17 +96,13 @@ TEST(DepthMetricTest, SizeMismatchIsAnInputError) {
   EXPECT_THROW(EvaluateDepthImages(Ramp(8, 8), Ramp(8, 4)), InputError);
 }
 
-class DepthDirectoryTest : public ::testing::Test {
+class DepthDirectoryTest : public test::TempDirTest {
  protected:
   void SetUp() override {
-    root_ = std::filesystem::temp_directory_path() / "simslam_depth_dirs";
-    std::filesystem::remove_all(root_);
-    std::filesystem::create_directories(root_ / "gt");
-    std::filesystem::create_directories(root_ / "est");
+    TempDirTest::SetUp();
+    std::filesystem::create_directories(dir_ / "gt");
+    std::filesystem::create_directories(dir_ / "est");
   }
-  void TearDown() override { std::filesystem::remove_all(root_); }
-  std::string Path(const std::string& name) const { return (root_ / name).string(); }
-  std::filesystem::path root_;
 };
 
 TEST_F(DepthDirectoryTest, PngsMatchedByNameAndExrByStem) {

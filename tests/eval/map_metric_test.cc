@@ -9,6 +9,7 @@
 
 #include "simslam/core/error.h"
 #include "simslam/eval/cloud_io.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
@@ -114,20 +115,8 @@ TEST(MapMetricTest, EmptyCloudsAndBadOptionsAreInputErrors) {
   EXPECT_THROW(EvaluateMap(Wall(0.0f), Wall(0.0f), options), InputError);
 }
 
-class CloudIoTest : public ::testing::Test {
+class CloudIoTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        (std::string("simslam_cloud_io_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Write(const std::string& name, const std::string& bytes) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << bytes;
-    return path;
-  }
   std::string ErrorOf(const std::string& name, const std::string& bytes) {
     try {
       ReadPointCloud(Write(name, bytes));
@@ -136,7 +125,6 @@ class CloudIoTest : public ::testing::Test {
     }
     return "";
   }
-  std::filesystem::path dir_;
 };
 
 TEST_F(CloudIoTest, PcdAsciiWithExtraFieldsAndNanPoints) {

@@ -17,6 +17,7 @@
 #include "simslam/core/error.h"
 #include "simslam/core/ply.h"
 #include "simslam/scenes/mesh_loader.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
@@ -101,17 +102,7 @@ std::set<std::string> ListTree(const fs::path& dir) {
   return names;
 }
 
-class ExportTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    dir_ = fs::temp_directory_path() / ("simslam_export_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+class ExportTest : public test::TempDirTest {};
 
 TEST_F(ExportTest, PlyRoundTripsThroughReadPly) {
   const Scene scene = TestScene();

@@ -22,6 +22,7 @@
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/image.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
@@ -104,22 +105,8 @@ std::string InputErrorOf(Fn fn) {
   return "";
 }
 
-class MeshLoaderTest : public ::testing::Test {
+class MeshLoaderTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    dir_ = fs::temp_directory_path() / ("simslam_mesh_loader_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& bytes) const {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << bytes;
-    return path;
-  }
-
   // A y-up room piece: a textured 2 x 3 m floor quad at y = 0 and an
   // emissive table top triangle at y = 1.
   std::string WriteRoomObj(const std::string& texture_name = "tex.png") const {
@@ -139,8 +126,6 @@ class MeshLoaderTest : public ::testing::Test {
                  "usemtl plain\n"
                  "f 5 6 7\n");
   }
-
-  fs::path dir_;
 };
 
 TEST_F(MeshLoaderTest, ObjWithMtlAndTextureComesOutZUpWithMaterials) {

@@ -14,6 +14,7 @@
 
 #include "simslam/core/error.h"
 #include "simslam/scenes/procedural.h"
+#include "test_support.h"
 
 namespace simslam {
 namespace {
@@ -60,22 +61,7 @@ std::string RoomScene(const std::string& extra) {
   return "scene:\n  type: file\n  file: " + kRoomObj + "\n" + extra;
 }
 
-class SceneConfigFileTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    dir_ = fs::temp_directory_path() / ("simslam_scene_config_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
-  fs::path dir_;
-};
+class SceneConfigFileTest : public test::TempDirTest {};
 
 TEST(SceneConfigTest, EveryCommittedSceneConfigLoads) {
   int count = 0;
