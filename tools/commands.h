@@ -10,5 +10,6 @@ void RegisterSceneCommand(CLI::App& app);
 void RegisterGenerateCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
+void RegisterSlamCommand(CLI::App& app);
 
 }  // namespace simslam::cli

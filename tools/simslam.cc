@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   simslam::cli::RegisterGenerateCommand(app);
   simslam::cli::RegisterEvalCommand(app);
   simslam::cli::RegisterRenderCommand(app);
+  simslam::cli::RegisterSlamCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -12,7 +12,6 @@
 #include <numeric>
 #include <sstream>
 
-#include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/ply.h"
@@ -99,37 +98,6 @@ std::string DisplayName(const std::string& dir) {
 }
 
 }  // namespace
-
-SequenceCalibration ReadSequenceCalibration(const std::string& path) {
-  const ConfigNode root = ConfigNode::LoadFile(path);
-  root.ExpectMap();
-  SequenceCalibration calibration;
-  CameraModel& camera = calibration.camera;
-  camera.width = root.Require<int>("width");
-  camera.height = root.Require<int>("height");
-  camera.fx = root.Require<double>("fx");
-  camera.fy = root.Require<double>("fy");
-  camera.cx = root.Require<double>("cx");
-  camera.cy = root.Require<double>("cy");
-  if (root.Has("distortion")) {
-    const std::string name = root["distortion"].As<std::string>();
-    const std::optional<DistortionModel> model = ParseDistortionModel(name);
-    if (!model) root["distortion"].Fail("unknown model '" + name + "' (none, radtan or equidistant)");
-    camera.distortion = *model;
-  }
-  if (root.Has("coeffs")) camera.coeffs = root["coeffs"].As<std::vector<double>>();
-  std::string why;
-  if (!camera.IsValid(&why)) root.Fail(why);
-  calibration.depth_scale = root.Get<double>("depth_scale", calibration.depth_scale);
-  if (!(calibration.depth_scale > 0.0) || !std::isfinite(calibration.depth_scale))
-    root["depth_scale"].Fail("must be > 0");
-  if (root.Has("max_range")) {
-    const double range = root["max_range"].As<double>();
-    if (!(range > 0.0) || !std::isfinite(range)) root["max_range"].Fail("must be > 0");
-    calibration.max_range_m = range;
-  }
-  return calibration;
-}
 
 bool RunEvalOptions::IsValid(std::string* why) const {
   if (!trajectory.IsValid(why) || !map.IsValid(why) || !view.IsValid(why) || !depth.IsValid(why))

@@ -18,7 +18,7 @@
 
 #include "dataset_io.h"
 #include "pair.h"
-#include "progress.h"
+#include "simslam/core/progress.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/hash.h"

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "simslam/core/camera.h"
+#include "simslam/core/sequence.h"
 #include "simslam/eval/depth_metric.h"
 #include "simslam/eval/map_metric.h"
 #include "simslam/eval/report_html.h"
@@ -17,19 +18,6 @@
 #include "simslam/eval/view_metric.h"
 
 namespace simslam {
-
-// What eval needs from SEQ/calibration.yaml. The file is the generator's and
-// grows with it, so only the intrinsics are required and other keys are
-// ignored.
-struct SequenceCalibration {
-  CameraModel camera;
-  double depth_scale = 5000.0;        // depth/<t>.png units per metre
-  std::optional<double> max_range_m;  // `max_range`, when the file gives the sensor's range
-};
-
-// Reads width, height, fx, fy, cx, cy (required), distortion + coeffs,
-// depth_scale and max_range (optional). InputError "file:line: key: problem".
-SequenceCalibration ReadSequenceCalibration(const std::string& path);
 
 struct RunEvalOptions {
   // Trajectory metrics and the alignment that also moves the map into the GT

@@ -34,6 +34,7 @@ struct DenseMapOptions {
 
 class DenseMap {
  public:
+  // Throws InputError ("map.<field> ...") for options IsValid rejects.
   explicit DenseMap(const DenseMapOptions& options);
   ~DenseMap();
   DenseMap(DenseMap&&) noexcept;
@@ -42,17 +43,30 @@ class DenseMap {
   // Stores the keyframe's points in its camera frame (subsampled by
   // pixel_stride and voxel-filtered per keyframe), so that later pose
   // updates move them. depth_z in metres, 0 = invalid; rgb the same size.
-  // Distortion is honoured through camera.Unproject.
-  void AddKeyframe(int keyframe_id, const ImageF32& depth_z_m, const ImageRgb8& rgb, const CameraModel& camera);
+  // Distortion is honoured through camera.Unproject. Ids may come in any
+  // order; adding an id again replaces that keyframe. Image sizes that do
+  // not match the camera are a caller bug (CHECK).
+  void AddKeyframe(int keyframe_id, const ImageF32& depth_z_m, const ImageRgb8& rgb,
+                   const CameraModel& camera);
   size_t keyframe_count() const;
 
   // The merged cloud under the given poses (keyframes missing from the map
   // are skipped), voxel-filtered at voxel_size: one point per voxel, the mean
-  // position and colour of its points, normals omitted. Deterministic.
+  // position and colour (rounded) of the keyframes' stored points in it
+  // (each a per-keyframe voxel mean, counted once), normals omitted.
+  // Ordered by voxel coordinates (x, y, z), so that the result is
+  // byte-identical whatever the threads or the insertion order.
   PlyData BuildCloud(const std::map<int, SE3d>& T_world_keyframe) const;
   // Occupancy grid: for each keyframe, rays from the camera's (x, y) to every
   // stored point's (x, y) mark cells free (Bresenham), points in the
-  // obstacle band mark their cell occupied (occupied wins over free).
+  // obstacle band mark their cell occupied (occupied wins over free); other
+  // cells stay unknown. An obstacle's ray stops short of its cell; a point
+  // below the band (floor) frees its cell; a ray above the band's top
+  // (towards a ceiling) frees cells only up to where it crosses the top, and
+  // one from a camera above the band only from where it enters it.
+  // The grid spans the cameras and points plus grid_margin, its origin
+  // snapped to a multiple of grid_resolution (as the GT grid's); it is
+  // empty (0 x 0) when no keyframe has a pose. Deterministic.
   OccupancyGrid BuildGrid(const std::map<int, SE3d>& T_world_keyframe, double floor_z) const;
 
  private:

@@ -44,12 +44,14 @@ struct PlaceCandidate {
 
 class PlaceDatabase {
  public:
+  // Throws InputError for options that fail IsValid.
   explicit PlaceDatabase(const PlaceRecognitionOptions& options);
   ~PlaceDatabase();
   PlaceDatabase(PlaceDatabase&&) noexcept;
   PlaceDatabase& operator=(PlaceDatabase&&) noexcept;
 
-  // Adds a keyframe's ORB descriptors (CV_8U, N x 32); ids must increase.
+  // Adds a keyframe's ORB descriptors (CV_8U, N x 32); ids must be >= 0 and
+  // increase (both checked).
   void Add(int keyframe_id, const cv::Mat& descriptors);
   // The best `max_results` keyframes by score, best first; keyframes with
   // |id - query_id| <= exclude_recent are skipped when query_id >= 0 (pass

@@ -25,7 +25,9 @@ struct PoseGraphEdge {
 
 struct PoseGraphOptions {
   // Huber loss on the whitened residual norm; loops (and only loops) get it,
-  // so a wrong loop is down-weighted while odometry stays quadratic.
+  // so a wrong loop is down-weighted while odometry stays quadratic. In
+  // whitened units: 1 means residuals beyond one sigma of the loop's
+  // information count linearly.
   double loop_loss_scale = 1.0;
   int max_iterations = 100;
   int num_threads = 1;  // 1 keeps the result bit-identical run to run
@@ -49,7 +51,8 @@ struct PoseGraphSummary {
 
 // Optimises `T_world_node` in place. Nodes in `fixed` stay where they are
 // (at least one; pass the first keyframe of each connected component). Every
-// edge must name nodes present in the map (CHECK).
+// edge must name nodes present in the map (CHECK), with a positive-definite
+// information matrix (CHECK). Options that fail IsValid throw InputError.
 PoseGraphSummary OptimizePoseGraph(const std::vector<PoseGraphEdge>& edges, const std::set<int>& fixed,
                                    const PoseGraphOptions& options, std::map<int, SE3d>* T_world_node);
 

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <string>
 
-namespace simslam::sim_internal {
+namespace simslam {
 
 class Progress {
  public:
@@ -31,4 +31,4 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_draw_;
 };
 
-}  // namespace simslam::sim_internal
+}  // namespace simslam

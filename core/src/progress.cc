@@ -1,11 +1,11 @@
 // Progress bar on stderr (see progress.h).
-#include "progress.h"
+#include "simslam/core/progress.h"
 
 #include <unistd.h>
 
 #include <cstdio>
 
-namespace simslam::sim_internal {
+namespace simslam {
 namespace {
 
 constexpr int kBarWidth = 30;
@@ -60,4 +60,4 @@ void Progress::Print(bool final_line) {
   std::fflush(stderr);
 }
 
-}  // namespace simslam::sim_internal
+}  // namespace simslam

@@ -1,0 +1,108 @@
+// Every parameter of the RGB-D SLAM, grouped by stage, with the defaults of
+// configs/slam/default.yaml, and the YAML loader.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "simslam/core/config.h"
+#include "simslam/slam/dense_map.h"
+#include "simslam/slam/place_recognition.h"
+#include "simslam/slam/pose_graph.h"
+
+namespace simslam {
+
+struct FeatureOptions {
+  int num_features = 1000;    // ORB keypoints kept per frame (ORB-SLAM2's TUM setting)
+  int num_levels = 8;         // pyramid levels
+  double scale_factor = 1.2;  // between pyramid levels
+  int fast_threshold = 12;    // FAST corner threshold; low so dim rendered rooms still give corners
+  // Keypoints are spread over a grid of cells of this size (px) so that a
+  // textured poster does not take all the features.
+  int grid_cell_px = 40;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct TrackingOptions {
+  double reprojection_error_px = 2.0;  // PnP RANSAC and inlier threshold
+  int min_inliers = 20;                // fewer after refinement = lost
+  int ransac_iterations = 100;
+  double search_radius_px = 12.0;  // around each projected map point (scaled by pyramid level)
+  int max_hamming = 60;            // of 256 bits; above this a descriptor pair is no match
+  double match_ratio = 0.85;       // best / second-best distance in the search window
+  int local_keyframes = 8;         // latest keyframes whose points form the local map
+  double min_depth = 0.1;          // m; keypoint depth outside [min, max] is not used
+  double max_depth = 6.0;
+  // Standard deviation of measured depth, sigma(z) = depth_sigma_m +
+  // depth_sigma_growth * (z - 0.4 m)^2, which weighs the depth residual
+  // against the reprojection residual. The default is the Kinect v1 axial
+  // noise of Nguyen, Izadi and Lovell (2012). ORB-SLAM2's virtual stereo
+  // (bf = fx * 8 cm) would weigh depth ~30x less at 320x240, which costs
+  // exact depth most of its value.
+  double depth_sigma_m = 0.0012;
+  double depth_sigma_growth = 0.0019;
+  // Relocalisation: frames with features that try to relocalise against the
+  // keyframes before a new map segment is started.
+  int relocalization_attempts = 5;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct KeyframeOptions {
+  // A new keyframe when the tracked points fall below this fraction of the
+  // reference keyframe's, or below min_tracked, or the camera moved this far.
+  double min_tracked_ratio = 0.7;
+  int min_tracked = 120;
+  double max_translation_m = 0.3;
+  double max_rotation_deg = 20.0;
+  int max_frames = 30;  // at most this many frames between keyframes
+
+  bool IsValid(std::string* why) const;
+};
+
+struct LocalBaOptions {
+  bool enabled = true;
+  int window_keyframes = 6;  // optimised; the keyframes that also see their points are fixed
+  int max_iterations = 8;
+  double huber_px = 2.45;  // sqrt(chi2(2 dof, 95%)) in pixels, as ORB-SLAM
+  // On a second thread, so tracking never waits for it; off makes runs
+  // bit-reproducible (the test of determinism runs it inline).
+  bool threaded = true;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct LoopOptions {
+  bool enabled = true;
+  PlaceRecognitionOptions place;
+  int min_inliers = 40;  // PnP RANSAC inliers to accept a candidate geometrically
+  // A loop whose own edge error after the pose graph exceeds these is
+  // rejected (the graph is restored): it did not fit the rest.
+  double max_residual_m = 0.10;
+  double max_residual_deg = 5.0;
+  PoseGraphOptions pose_graph;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct SlamOptions {
+  FeatureOptions features;
+  TrackingOptions tracking;
+  KeyframeOptions keyframes;
+  LocalBaOptions local_ba;
+  LoopOptions loop;
+  DenseMapOptions map;
+
+  bool IsValid(std::string* why) const;
+};
+
+// Reads the sections features, tracking, keyframes, local_ba, loop (with
+// place_recognition and pose_graph) and map; absent keys keep their
+// defaults, unknown keys are an InputError "file:line: key: problem".
+SlamOptions ParseSlamOptions(const ConfigNode& root);
+// Every option by its YAML key, as run.json records them.
+nlohmann::json SlamOptionsJson(const SlamOptions& options);
+
+}  // namespace simslam

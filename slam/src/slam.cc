@@ -1,0 +1,847 @@
+// The RGB-D SLAM system (see slam.h): tracking on the caller's thread,
+// mapping (local BA, dense map, loop closure) on a second thread or inline.
+#include "simslam/slam/slam.h"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <set>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include "bundle_adjustment.h"
+#include "features.h"
+#include "simslam/core/error.h"
+
+namespace simslam {
+
+const char* TrackingStateName(TrackingState state) {
+  switch (state) {
+    case TrackingState::kNotInitialized: return "not_initialized";
+    case TrackingState::kTracking: return "tracking";
+    case TrackingState::kRelocalized: return "relocalized";
+    case TrackingState::kNewSegment: return "new_segment";
+    case TrackingState::kLost: return "lost";
+  }
+  return "?";
+}
+
+namespace {
+using namespace slam_internal;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+// A map (or a new segment) starts only from a frame with this many keypoints
+// with depth: fewer cannot be tracked reliably into the next frames.
+constexpr int kMinInitialPoints = 60;
+// Relocalisation and loop candidates: descriptor matching ratio, and the
+// number of best place-recognition candidates tried.
+constexpr double kDescriptorRatio = 0.8;
+constexpr int kRelocalizationCandidates = 5;
+// Information of the weak edge that joins a new segment to the previous one:
+// it keeps the graph connected without pulling the segment anywhere.
+constexpr double kSegmentJoinInformation = 1e-6;
+// Odometry and loop edge information: 1 cm and 0.5 deg standard deviations.
+constexpr double kEdgeSigmaM = 0.01;
+constexpr double kEdgeSigmaRad = 0.5 * kRadPerDeg;
+
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+struct MapPoint {
+  Eigen::Vector3d p_world;
+  Descriptor descriptor;
+  int octave = 0;
+  int ref_keyframe = 0;  // moves with this keyframe when a loop corrects the map
+  std::vector<std::pair<int, int>> observations;  // (keyframe, keypoint)
+  bool bad = false;
+};
+
+struct Keyframe {
+  int id = 0;
+  int64_t t_ns = 0;
+  SE3d T_world_camera;
+  Features features;
+  std::vector<int> point_of_keypoint;  // map point id or -1
+  int segment = 0;
+  int parent = -1;  // previous keyframe of the segment at creation; -1 starts a segment
+};
+
+struct FrameRecord {
+  int64_t t_ns = 0;
+  int ref_keyframe = 0;
+  SE3d T_ref_camera;
+};
+
+struct PendingKeyframe {
+  int id = 0;
+  ImageRgb8 rgb;
+  ImageF32 depth;
+};
+
+// 2D-3D correspondences: keypoint index -> map point id.
+using Matches = std::vector<std::pair<int, int>>;
+
+Eigen::Matrix<double, 6, 6> EdgeInformation() {
+  Eigen::Matrix<double, 6, 1> d;
+  d << Eigen::Vector3d::Constant(1.0 / (kEdgeSigmaM * kEdgeSigmaM)),
+      Eigen::Vector3d::Constant(1.0 / (kEdgeSigmaRad * kEdgeSigmaRad));
+  return d.asDiagonal();
+}
+
+}  // namespace
+
+struct SlamSystem::Impl {
+  Impl(const CameraModel& camera_in, const SlamOptions& options_in, double camera_height_m)
+      : camera(camera_in),
+        o(options_in),
+        extractor(camera_in, options_in.features, options_in.tracking),
+        place(options_in.loop.place),
+        dense(options_in.map) {
+    T_world_camera0 = SE3d(R_world_cvcamera_looking_x(), Eigen::Vector3d(0.0, 0.0, camera_height_m));
+    ba.fx = camera.fx;
+    ba.fy = camera.fy;
+    ba.huber_px = o.local_ba.huber_px;
+    if (o.local_ba.threaded) mapper = std::thread([this] { MappingLoop(); });
+  }
+
+  ~Impl() { StopMapping(); }
+
+  // ---- tracking (caller's thread) ----
+
+  TrackResult Track(int64_t t_ns, const ImageRgb8& rgb, const ImageF32& depth) {
+    SIMSLAM_CHECK(rgb.width == camera.width && rgb.height == camera.height);
+    SIMSLAM_CHECK(depth.width == camera.width && depth.height == camera.height);
+    SIMSLAM_CHECK(frames_seen == 0 || t_ns > last_t_ns);
+    ++frames_seen;
+    last_t_ns = t_ns;
+    const Clock::time_point t0 = Clock::now();
+    Features f = extractor.Extract(rgb, depth);
+    const Clock::time_point t1 = Clock::now();
+
+    TrackResult result;
+    result.features = f.size();
+    std::unique_lock lock(mutex);
+    if (state == TrackingState::kNotInitialized) {
+      if (f.WithDepth() >= kMinInitialPoints) {
+        const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera0, {}, rgb, depth, /*parent=*/-1);
+        state = TrackingState::kTracking;
+        result.keyframe = true;
+        Record(t_ns, id, SE3d(), &result);
+      }
+      result.state = state;
+    } else {
+      std::optional<std::pair<SE3d, Matches>> tracked;
+      if (state != TrackingState::kLost) tracked = TrackLocalMap(f, PredictPose());
+      if (tracked) {
+        if (state != TrackingState::kTracking) state = TrackingState::kTracking;
+        Accept(t_ns, std::move(f), tracked->first, tracked->second, rgb, depth, &result);
+      } else {
+        state = TrackingState::kLost;
+        // Relocalisation matches against all keyframes: done unlocked so the
+        // mapping thread is not held up; keyframe data it reads never changes.
+        lock.unlock();
+        const std::optional<std::pair<int, SE3d>> found = Relocalize(f);
+        lock.lock();
+        std::optional<std::pair<SE3d, Matches>> relocalized;
+        if (found) {
+          // The local map around the keyframe found confirms the pose.
+          const int previous_reference = reference;
+          reference = found->first;
+          relocalized = TrackLocalMap(f, found->second);
+          if (!relocalized) reference = previous_reference;
+        }
+        if (relocalized) {
+          ++relocalizations;
+          lost_attempts = 0;
+          velocity = SE3d();
+          ref_best_tracked = 0;
+          last = {last.t_ns, reference, keyframes[reference]->T_world_camera.Inverse() * relocalized->first};
+          state = TrackingState::kRelocalized;
+          Accept(t_ns, std::move(f), relocalized->first, relocalized->second, rgb, depth, &result);
+        } else if (f.WithDepth() >= kMinInitialPoints && ++lost_attempts > o.tracking.relocalization_attempts) {
+          // A new segment where the camera was last seen; the next loop
+          // closure between the segments puts it in place.
+          const int previous = static_cast<int>(keyframes.size()) - 1;
+          ++segment;
+          const int id = CreateKeyframe(t_ns, std::move(f), LastPose(), {}, rgb, depth, /*parent=*/-1);
+          joins.emplace_back(previous, id);
+          lost_attempts = 0;
+          velocity = SE3d();
+          result.keyframe = true;
+          Record(t_ns, id, SE3d(), &result);
+          state = TrackingState::kNewSegment;
+        }
+      }
+      result.state = state;
+    }
+    lock.unlock();
+    const Clock::time_point t2 = Clock::now();
+    times.features.push_back(Ms(t0, t1));
+    times.tracking.push_back(Ms(t1, t2));
+    if (!o.local_ba.threaded) ProcessPending();
+    return result;
+  }
+
+  double DepthSigma(double z) const {
+    return o.tracking.depth_sigma_m + o.tracking.depth_sigma_growth * (z - 0.4) * (z - 0.4);
+  }
+
+  SE3d LastPose() const { return keyframes[last.ref_keyframe]->T_world_camera * last.T_ref_camera; }
+  SE3d PredictPose() const { return LastPose() * velocity; }
+
+  void Record(int64_t t_ns, int ref, const SE3d& T_ref_camera, TrackResult* result) {
+    last = {t_ns, ref, T_ref_camera};
+    frames.push_back(last);
+    result->T_world_camera = keyframes[ref]->T_world_camera * T_ref_camera;
+  }
+
+  // A tracked frame: velocity, keyframe decision, record.
+  void Accept(int64_t t_ns, Features&& f, const SE3d& T_world_camera, const Matches& matches, const ImageRgb8& rgb,
+              const ImageF32& depth, TrackResult* result) {
+    velocity = LastPose().Inverse() * T_world_camera;
+    const int inliers = static_cast<int>(matches.size());
+    result->inliers = inliers;
+    const Keyframe& ref = *keyframes[reference];
+    const SE3d T_ref_camera = ref.T_world_camera.Inverse() * T_world_camera;
+    ref_best_tracked = std::max(ref_best_tracked, inliers);
+    ++frames_since_keyframe;
+    const bool need = frames_since_keyframe >= o.keyframes.max_frames || inliers < o.keyframes.min_tracked ||
+                      inliers < o.keyframes.min_tracked_ratio * ref_best_tracked ||
+                      T_ref_camera.translation().norm() > o.keyframes.max_translation_m ||
+                      RotationAngle(T_ref_camera.rotation()) > o.keyframes.max_rotation_deg * kRadPerDeg ||
+                      state == TrackingState::kRelocalized;
+    if (need && f.WithDepth() >= o.tracking.min_inliers) {
+      const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb, depth, reference);
+      result->keyframe = true;
+      Record(t_ns, id, SE3d(), result);
+    } else {
+      Record(t_ns, reference, T_ref_camera, result);
+    }
+  }
+
+  int CreateKeyframe(int64_t t_ns, Features&& f, const SE3d& T_world_camera, const Matches& matches,
+                     const ImageRgb8& rgb, const ImageF32& depth, int parent) {
+    auto kf = std::make_unique<Keyframe>();
+    kf->id = static_cast<int>(keyframes.size());
+    kf->t_ns = t_ns;
+    kf->T_world_camera = T_world_camera;
+    kf->features = std::move(f);
+    kf->segment = segment;
+    kf->parent = parent;
+    const Features& kf_features = kf->features;
+    kf->point_of_keypoint.assign(kf_features.size(), -1);
+    for (const auto& [kp, pid] : matches) {
+      kf->point_of_keypoint[kp] = pid;
+      points[pid].observations.emplace_back(kf->id, kp);
+    }
+    for (int i = 0; i < kf_features.size(); ++i) {
+      if (kf->point_of_keypoint[i] >= 0 || kf_features.depth[i] <= 0.0f) continue;
+      MapPoint p;
+      p.p_world = T_world_camera * (kf_features.depth[i] * kf_features.normalized[i].homogeneous());
+      std::copy_n(kf_features.descriptor(i), 32, p.descriptor.begin());
+      p.octave = kf_features.keypoints[i].octave;
+      p.ref_keyframe = kf->id;
+      p.observations.emplace_back(kf->id, i);
+      kf->point_of_keypoint[i] = static_cast<int>(points.size());
+      points.push_back(std::move(p));
+    }
+    const int id = kf->id;
+    keyframes.push_back(std::move(kf));
+    reference = id;
+    frames_since_keyframe = 0;
+    ref_best_tracked = static_cast<int>(matches.size());
+    {
+      std::lock_guard queue_lock(queue_mutex);
+      pending.push_back({id, rgb, depth});
+    }
+    queue_cv.notify_one();
+    return id;
+  }
+
+  // The local map: the points of the latest keyframes of the segment and of
+  // the keyframes that share the most points with the reference keyframe.
+  std::vector<int> LocalPoints() const {
+    std::set<int> local_keyframes;
+    for (int id = static_cast<int>(keyframes.size()) - 1;
+         id >= 0 && static_cast<int>(local_keyframes.size()) < o.tracking.local_keyframes; --id) {
+      if (keyframes[id]->segment == keyframes[reference]->segment) local_keyframes.insert(id);
+    }
+    std::map<int, int> shared;
+    for (int pid : keyframes[reference]->point_of_keypoint) {
+      if (pid < 0 || points[pid].bad) continue;
+      for (const auto& [kf, kp] : points[pid].observations) ++shared[kf];
+    }
+    std::vector<std::pair<int, int>> by_count;
+    for (const auto& [kf, n] : shared) by_count.emplace_back(-n, kf);
+    std::sort(by_count.begin(), by_count.end());
+    for (size_t i = 0; i < by_count.size() && i < static_cast<size_t>(o.tracking.local_keyframes); ++i) {
+      local_keyframes.insert(by_count[i].second);
+    }
+    std::vector<int> ids;
+    for (int kf : local_keyframes) {
+      for (int pid : keyframes[kf]->point_of_keypoint) {
+        if (pid >= 0 && !points[pid].bad) ids.push_back(pid);
+      }
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    return ids;
+  }
+
+  // Matches map points to keypoints near their projection under T.
+  Matches SearchByProjection(const Features& f, const std::vector<int>& ids, const SE3d& T_world_camera,
+                             double radius_px) const {
+    const SE3d T_camera_world = T_world_camera.Inverse();
+    std::vector<std::pair<int, int>> best(f.size(), {o.tracking.max_hamming + 1, -1});  // (distance, point)
+    std::vector<int> near;
+    for (int pid : ids) {
+      const MapPoint& p = points[pid];
+      const Eigen::Vector3d p_camera = T_camera_world * p.p_world;
+      if (p_camera.z() < o.tracking.min_depth || p_camera.z() > o.tracking.max_depth) continue;
+      const std::optional<Eigen::Vector2d> pixel = camera.Project(p_camera);
+      if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > camera.width - 1 ||
+          pixel->y() > camera.height - 1) {
+        continue;
+      }
+      f.InRadius(*pixel, radius_px * extractor.LevelScale(p.octave), p.octave - 1, p.octave + 1, &near);
+      int best_distance = 256, second = 256, best_kp = -1;
+      for (int kp : near) {
+        const int d = HammingDistance(p.descriptor.data(), f.descriptor(kp));
+        if (d < best_distance) {
+          second = best_distance;
+          best_distance = d;
+          best_kp = kp;
+        } else if (d < second) {
+          second = d;
+        }
+      }
+      if (best_kp < 0 || best_distance > o.tracking.max_hamming ||
+          best_distance > o.tracking.match_ratio * second) {
+        continue;
+      }
+      if (best_distance < best[best_kp].first) best[best_kp] = {best_distance, pid};
+    }
+    Matches matches;
+    for (int kp = 0; kp < f.size(); ++kp) {
+      if (best[kp].second >= 0) matches.emplace_back(kp, best[kp].second);
+    }
+    return matches;
+  }
+
+  // Motion-only refinement of T_world_camera against fixed map points,
+  // twice, dropping outliers in between; returns the inliers.
+  Matches Refine(const Features& f, const Matches& matches, const std::vector<Eigen::Vector3d>& p_world,
+                 SE3d* T_world_camera) const {
+    Matches current = matches;
+    std::vector<Eigen::Vector3d> current_points = p_world;
+    for (int round = 0; round < 2; ++round) {
+      BaProblem problem;
+      problem.T_world_camera = {*T_world_camera};
+      problem.pose_fixed = {false};
+      problem.p_world = current_points;
+      problem.point_fixed.assign(current.size(), true);
+      for (size_t i = 0; i < current.size(); ++i) {
+        const int kp = current[i].first;
+        const float z = f.depth[kp];
+        problem.observations.push_back(
+            {0, static_cast<int>(i), f.normalized[kp], z, DepthSigma(z), extractor.LevelScale(f.keypoints[kp].octave)});
+      }
+      BaSettings settings = ba;
+      settings.max_iterations = 10;
+      const std::vector<double> chi2 = SolveBundleAdjustment(settings, &problem);
+      *T_world_camera = problem.T_world_camera[0];
+      Matches kept;
+      std::vector<Eigen::Vector3d> kept_points;
+      for (size_t i = 0; i < current.size(); ++i) {
+        if (IsInlier(problem.observations[i], chi2[i])) {
+          kept.push_back(current[i]);
+          kept_points.push_back(current_points[i]);
+        }
+      }
+      current = std::move(kept);
+      current_points = std::move(kept_points);
+    }
+    return current;
+  }
+
+  // PnP RANSAC on undistorted normalised coordinates (so every distortion
+  // model works through the same call); inliers as indices into the input.
+  std::optional<SE3d> SolvePnpRansac(const std::vector<Eigen::Vector3d>& p_world,
+                                     const std::vector<Eigen::Vector2d>& normalized, const SE3d* guess,
+                                     std::vector<int>* inliers) const {
+    if (static_cast<int>(p_world.size()) < o.tracking.min_inliers) return std::nullopt;
+    std::vector<cv::Point3d> object(p_world.size());
+    std::vector<cv::Point2d> image(p_world.size());
+    for (size_t i = 0; i < p_world.size(); ++i) {
+      object[i] = {p_world[i].x(), p_world[i].y(), p_world[i].z()};
+      image[i] = {normalized[i].x(), normalized[i].y()};
+    }
+    cv::Mat rvec, tvec;
+    if (guess) {
+      const SE3d T_camera_world = guess->Inverse();
+      cv::Mat R;
+      cv::eigen2cv(T_camera_world.rotation(), R);
+      cv::Rodrigues(R, rvec);
+      cv::eigen2cv(T_camera_world.translation(), tvec);
+    }
+    const bool ok = cv::solvePnPRansac(object, image, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec,
+                                       guess != nullptr, o.tracking.ransac_iterations,
+                                       static_cast<float>(o.tracking.reprojection_error_px / camera.fx), 0.99,
+                                       *inliers, cv::SOLVEPNP_EPNP);
+    if (!ok || static_cast<int>(inliers->size()) < o.tracking.min_inliers) return std::nullopt;
+    cv::Mat R;
+    cv::Rodrigues(rvec, R);
+    Eigen::Matrix3d R_camera_world;
+    Eigen::Vector3d t_camera_world;
+    cv::cv2eigen(R, R_camera_world);
+    cv::cv2eigen(tvec, t_camera_world);
+    return SE3d(R_camera_world, t_camera_world).Inverse();
+  }
+
+  // PnP RANSAC and refinement of 2D-3D matches; the pose and the inliers
+  // when enough survive.
+  std::optional<std::pair<SE3d, Matches>> PoseFromMatches(const Features& f, const Matches& matches,
+                                                          const SE3d* guess) const {
+    std::vector<Eigen::Vector3d> p_world;
+    std::vector<Eigen::Vector2d> normalized;
+    for (const auto& [kp, pid] : matches) {
+      p_world.push_back(points[pid].p_world);
+      normalized.push_back(f.normalized[kp]);
+    }
+    std::vector<int> ransac_inliers;
+    std::optional<SE3d> T = SolvePnpRansac(p_world, normalized, guess, &ransac_inliers);
+    if (!T) return std::nullopt;
+    Matches inlier_matches;
+    std::vector<Eigen::Vector3d> inlier_points;
+    for (int i : ransac_inliers) {
+      inlier_matches.push_back(matches[i]);
+      inlier_points.push_back(p_world[i]);
+    }
+    Matches refined = Refine(f, inlier_matches, inlier_points, &*T);
+    if (static_cast<int>(refined.size()) < o.tracking.min_inliers) return std::nullopt;
+    return std::make_pair(*T, std::move(refined));
+  }
+
+  // Frame-to-local-map tracking from a predicted pose: projection search,
+  // PnP RANSAC, refinement, then a second, tighter search with the refined
+  // pose for more matches and a last refinement.
+  std::optional<std::pair<SE3d, Matches>> TrackLocalMap(const Features& f, const SE3d& predicted) const {
+    const std::vector<int> ids = LocalPoints();
+    const double r = o.tracking.search_radius_px;
+    Matches matches = SearchByProjection(f, ids, predicted, r);
+    if (static_cast<int>(matches.size()) < 2 * o.tracking.min_inliers) {
+      matches = SearchByProjection(f, ids, predicted, 3.0 * r);
+    }
+    std::optional<std::pair<SE3d, Matches>> tracked = PoseFromMatches(f, matches, &predicted);
+    if (!tracked) return std::nullopt;
+    const Matches more = SearchByProjection(f, ids, tracked->first, 0.5 * r);
+    if (more.size() <= tracked->second.size()) return tracked;
+    std::vector<Eigen::Vector3d> p_world;
+    for (const auto& [kp, pid] : more) p_world.push_back(points[pid].p_world);
+    SE3d T = tracked->first;
+    Matches refined = Refine(f, more, p_world, &T);
+    if (refined.size() < tracked->second.size()) return tracked;
+    return std::make_pair(T, std::move(refined));
+  }
+
+  // Brute-force descriptor matching of keypoints against map points, with
+  // the ratio test; each map point is taken once.
+  Matches MatchDescriptors(const Features& f, const std::vector<int>& ids) const {
+    std::vector<std::pair<int, int>> best_for_point(ids.size(), {257, -1});  // (distance, keypoint)
+    for (int kp = 0; kp < f.size(); ++kp) {
+      int best = 256, second = 256, best_i = -1;
+      for (size_t i = 0; i < ids.size(); ++i) {
+        const int d = HammingDistance(points[ids[i]].descriptor.data(), f.descriptor(kp));
+        if (d < best) {
+          second = best;
+          best = d;
+          best_i = static_cast<int>(i);
+        } else if (d < second) {
+          second = d;
+        }
+      }
+      if (best_i < 0 || best > o.tracking.max_hamming || best > kDescriptorRatio * second) continue;
+      if (best < best_for_point[best_i].first) best_for_point[best_i] = {best, kp};
+    }
+    Matches matches;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      if (best_for_point[i].second >= 0) matches.emplace_back(best_for_point[i].second, ids[i]);
+    }
+    std::sort(matches.begin(), matches.end());
+    return matches;
+  }
+
+  std::vector<int> PointsOf(const std::vector<int>& keyframe_ids) const {
+    std::vector<int> ids;
+    for (int kf : keyframe_ids) {
+      for (int pid : keyframes[kf]->point_of_keypoint) {
+        if (pid >= 0 && !points[pid].bad) ids.push_back(pid);
+      }
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    return ids;
+  }
+
+  // The keyframe the frame was found at and its pose, by place recognition
+  // and PnP against that keyframe's points.
+  std::optional<std::pair<int, SE3d>> Relocalize(const Features& f) {
+    if (f.size() < o.tracking.min_inliers) return std::nullopt;
+    std::vector<PlaceCandidate> candidates;
+    {
+      std::lock_guard place_lock(place_mutex);
+      candidates = place.Query(f.descriptors, -1, kRelocalizationCandidates);
+    }
+    for (const PlaceCandidate& c : candidates) {
+      std::lock_guard lock(mutex);
+      const Matches matches = MatchDescriptors(f, PointsOf({c.keyframe_id}));
+      std::optional<std::pair<SE3d, Matches>> found = PoseFromMatches(f, matches, nullptr);
+      if (found) return std::make_pair(c.keyframe_id, found->first);
+    }
+    return std::nullopt;
+  }
+
+  // ---- mapping (second thread, or inline) ----
+
+  void MappingLoop() {
+    for (;;) {
+      PendingKeyframe job;
+      {
+        std::unique_lock queue_lock(queue_mutex);
+        queue_cv.wait(queue_lock, [this] { return stop || !pending.empty(); });
+        if (pending.empty()) return;
+        job = std::move(pending.front());
+        pending.pop_front();
+      }
+      ProcessKeyframe(job);
+    }
+  }
+
+  void ProcessPending() {
+    for (;;) {
+      PendingKeyframe job;
+      {
+        std::lock_guard queue_lock(queue_mutex);
+        if (pending.empty()) return;
+        job = std::move(pending.front());
+        pending.pop_front();
+      }
+      ProcessKeyframe(job);
+    }
+  }
+
+  void StopMapping() {
+    if (!mapper.joinable()) return;
+    {
+      std::lock_guard queue_lock(queue_mutex);
+      stop = true;
+    }
+    queue_cv.notify_one();
+    mapper.join();
+  }
+
+  void ProcessKeyframe(const PendingKeyframe& job) {
+    const Clock::time_point t0 = Clock::now();
+    if (o.local_ba.enabled) LocalBundleAdjustment(job.id);
+    const Clock::time_point t1 = Clock::now();
+    dense.AddKeyframe(job.id, job.depth, job.rgb, camera);
+    cv::Mat descriptors;
+    {
+      std::lock_guard lock(mutex);
+      descriptors = keyframes[job.id]->features.descriptors;
+    }
+    double optimization_ms = 0.0;
+    if (o.loop.enabled) {
+      std::vector<PlaceCandidate> candidates;
+      {
+        std::lock_guard place_lock(place_mutex);
+        candidates = place.DetectLoop(descriptors, job.id);
+      }
+      for (const PlaceCandidate& c : candidates) {
+        if (TryCloseLoop(job.id, c.keyframe_id, &optimization_ms)) break;
+      }
+    }
+    {
+      std::lock_guard place_lock(place_mutex);
+      place.Add(job.id, descriptors);
+    }
+    const Clock::time_point t2 = Clock::now();
+    std::lock_guard times_lock(times_mutex);
+    mapping_times.local_ba.push_back(Ms(t0, t1));
+    mapping_times.loop_detection.push_back(Ms(t1, t2) - optimization_ms);
+    if (optimization_ms > 0.0) mapping_times.optimization.push_back(optimization_ms);
+  }
+
+  void LocalBundleAdjustment(int newest) {
+    BaProblem problem;
+    std::vector<int> pose_keyframe, point_ids;
+    {
+      std::lock_guard lock(mutex);
+      std::set<int> window;
+      for (int id = newest; id >= 0 && static_cast<int>(window.size()) < o.local_ba.window_keyframes; --id) {
+        if (keyframes[id]->segment == keyframes[newest]->segment) window.insert(id);
+      }
+      std::map<int, int> pose_index;
+      std::unordered_map<int, int> point_index;
+      for (int kf : window) {
+        for (int pid : keyframes[kf]->point_of_keypoint) {
+          if (pid < 0 || points[pid].bad || point_index.count(pid)) continue;
+          point_index.emplace(pid, static_cast<int>(point_ids.size()));
+          point_ids.push_back(pid);
+        }
+      }
+      // Every keyframe that sees a window point takes part; those outside
+      // the window are fixed and give the gauge.
+      std::set<int> involved(window.begin(), window.end());
+      for (int pid : point_ids) {
+        for (const auto& [kf, kp] : points[pid].observations) involved.insert(kf);
+      }
+      // Keyframe 0 defines the world and never moves; without outside
+      // observers (the first keyframes) the oldest of the window holds still.
+      const bool has_outside = involved.size() > window.size();
+      for (int kf : involved) {
+        pose_index.emplace(kf, static_cast<int>(pose_keyframe.size()));
+        pose_keyframe.push_back(kf);
+        problem.T_world_camera.push_back(keyframes[kf]->T_world_camera);
+        problem.pose_fixed.push_back(kf == 0 || !window.count(kf) || (!has_outside && kf == *window.begin()));
+      }
+      for (int pid : point_ids) {
+        problem.p_world.push_back(points[pid].p_world);
+        problem.point_fixed.push_back(false);
+        for (const auto& [kf, kp] : points[pid].observations) {
+          const Features& f = keyframes[kf]->features;
+          const float z = f.depth[kp];
+          problem.observations.push_back({pose_index.at(kf), point_index.at(pid), f.normalized[kp], z, DepthSigma(z),
+                                          extractor.LevelScale(f.keypoints[kp].octave)});
+        }
+      }
+    }
+    if (problem.observations.empty()) return;
+    BaSettings settings = ba;
+    settings.max_iterations = o.local_ba.max_iterations;
+    const std::vector<double> chi2 = SolveBundleAdjustment(settings, &problem);
+
+    std::lock_guard lock(mutex);
+    for (size_t i = 0; i < pose_keyframe.size(); ++i) {
+      if (!problem.pose_fixed[i]) keyframes[pose_keyframe[i]]->T_world_camera = problem.T_world_camera[i];
+    }
+    for (size_t i = 0; i < point_ids.size(); ++i) points[point_ids[i]].p_world = problem.p_world[i];
+    // Outlier observations leave the map; a point nobody sees any more is bad.
+    for (size_t i = 0; i < problem.observations.size(); ++i) {
+      const BaObservation& ob = problem.observations[i];
+      if (IsInlier(ob, chi2[i])) continue;
+      const int pid = point_ids[ob.point];
+      const int kf = pose_keyframe[ob.pose];
+      MapPoint& p = points[pid];
+      auto it = std::find_if(p.observations.begin(), p.observations.end(),
+                             [&](const std::pair<int, int>& x) { return x.first == kf; });
+      if (it == p.observations.end()) continue;
+      keyframes[kf]->point_of_keypoint[it->second] = -1;
+      p.observations.erase(it);
+      if (p.observations.empty()) p.bad = true;
+    }
+  }
+
+  // Geometric verification of a place-recognition candidate and, when it
+  // holds, the pose graph; false when the loop is not accepted.
+  bool TryCloseLoop(int current, int candidate, double* optimization_ms) {
+    std::unique_lock lock(mutex);
+    const Keyframe& kf = *keyframes[current];
+    std::vector<int> neighbours;
+    for (int id = std::max(0, candidate - 2); id <= std::min(current - 1, candidate + 2); ++id) {
+      if (keyframes[id]->segment == keyframes[candidate]->segment) neighbours.push_back(id);
+    }
+    const Matches matches = MatchDescriptors(kf.features, PointsOf(neighbours));
+    std::optional<std::pair<SE3d, Matches>> verified = PoseFromMatches(kf.features, matches, nullptr);
+    if (!verified || static_cast<int>(verified->second.size()) < o.loop.min_inliers) return false;
+    ++loops_detected;
+
+    const Clock::time_point t0 = Clock::now();
+    const SE3d& T_world_loop = verified->first;
+    PoseGraphEdge loop_edge;
+    loop_edge.from = candidate;
+    loop_edge.to = current;
+    loop_edge.T_from_to = keyframes[candidate]->T_world_camera.Inverse() * T_world_loop;
+    loop_edge.information = EdgeInformation();
+    loop_edge.is_loop = true;
+
+    std::map<int, SE3d> T_world_node;
+    std::vector<PoseGraphEdge> edges;
+    for (const auto& k : keyframes) {
+      T_world_node[k->id] = k->T_world_camera;
+      if (k->parent < 0) continue;
+      PoseGraphEdge e;
+      e.from = k->parent;
+      e.to = k->id;
+      e.T_from_to = keyframes[k->parent]->T_world_camera.Inverse() * k->T_world_camera;
+      e.information = EdgeInformation();
+      edges.push_back(e);
+    }
+    for (const auto& [a, b] : joins) {
+      PoseGraphEdge e;
+      e.from = a;
+      e.to = b;
+      e.T_from_to = keyframes[a]->T_world_camera.Inverse() * keyframes[b]->T_world_camera;
+      e.information = Eigen::Matrix<double, 6, 6>::Identity() * kSegmentJoinInformation;
+      edges.push_back(e);
+    }
+    edges.insert(edges.end(), loops.begin(), loops.end());
+    edges.push_back(loop_edge);
+    const PoseGraphSummary summary = OptimizePoseGraph(edges, {0}, o.loop.pose_graph, &T_world_node);
+    *optimization_ms += Ms(t0, Clock::now());
+    const PoseGraphEdgeError& error = summary.edge_errors.back();
+    if (!summary.success || error.translation_m > o.loop.max_residual_m ||
+        error.rotation_rad > o.loop.max_residual_deg * kRadPerDeg) {
+      return false;
+    }
+    ++loops_accepted;
+    loops.push_back(loop_edge);
+
+    // Points move with their reference keyframe; the keyframe's matched
+    // points become the old map's points, so tracking continues on them.
+    std::vector<SE3d> correction(keyframes.size());
+    for (const auto& k : keyframes) {
+      correction[k->id] = T_world_node.at(k->id) * k->T_world_camera.Inverse();
+      k->T_world_camera = T_world_node.at(k->id);
+    }
+    for (MapPoint& p : points) p.p_world = correction[p.ref_keyframe] * p.p_world;
+    Keyframe& cur = *keyframes[current];
+    for (const auto& [kp, old_pid] : verified->second) {
+      const int new_pid = cur.point_of_keypoint[kp];
+      if (new_pid == old_pid) continue;
+      if (new_pid >= 0) Replace(new_pid, old_pid);
+      else {
+        cur.point_of_keypoint[kp] = old_pid;
+        points[old_pid].observations.emplace_back(current, kp);
+      }
+    }
+    const int old_segment = keyframes[candidate]->segment, new_segment = cur.segment;
+    if (old_segment != new_segment) {
+      for (const auto& k : keyframes) {
+        if (k->segment == new_segment) k->segment = old_segment;
+      }
+      if (segment == new_segment) segment = old_segment;
+    }
+    return true;
+  }
+
+  // Map point `from` is a duplicate of `to`: its observations move over.
+  void Replace(int from, int to) {
+    MapPoint& a = points[from];
+    MapPoint& b = points[to];
+    for (const auto& [kf, kp] : a.observations) {
+      const bool seen = std::any_of(b.observations.begin(), b.observations.end(),
+                                    [&](const std::pair<int, int>& x) { return x.first == kf; });
+      keyframes[kf]->point_of_keypoint[kp] = seen ? -1 : to;
+      if (!seen) b.observations.emplace_back(kf, kp);
+    }
+    a.observations.clear();
+    a.bad = true;
+  }
+
+  SlamSummary Finish() {
+    StopMapping();
+    ProcessPending();
+    std::lock_guard lock(mutex);
+    SlamSummary s;
+    s.frames = frames_seen;
+    s.tracked_frames = static_cast<int>(frames.size());
+    for (const FrameRecord& r : frames) {
+      s.trajectory.push_back({r.t_ns, keyframes[r.ref_keyframe]->T_world_camera * r.T_ref_camera});
+    }
+    std::set<int> segments;
+    for (const auto& k : keyframes) {
+      s.keyframes.push_back({k->id, k->t_ns, k->T_world_camera, k->segment});
+      segments.insert(k->segment);
+    }
+    s.segments = static_cast<int>(segments.size());
+    s.relocalizations = relocalizations;
+    s.loops_detected = loops_detected;
+    s.loops_accepted = loops_accepted;
+    s.map_points = static_cast<int>(std::count_if(points.begin(), points.end(), [](const MapPoint& p) { return !p.bad; }));
+    s.times = times;
+    s.times.local_ba = mapping_times.local_ba;
+    s.times.loop_detection = mapping_times.loop_detection;
+    s.times.optimization = mapping_times.optimization;
+    for (const auto& k : keyframes) final_poses[k->id] = k->T_world_camera;
+    return s;
+  }
+
+  CameraModel camera;
+  SlamOptions o;
+  FeatureExtractor extractor;
+  BaSettings ba;
+  SE3d T_world_camera0;
+
+  // Map state, guarded by `mutex`.
+  std::mutex mutex;
+  std::vector<std::unique_ptr<Keyframe>> keyframes;  // id = index
+  std::deque<MapPoint> points;                        // id = index
+  std::vector<FrameRecord> frames;
+  std::vector<PoseGraphEdge> loops;
+  std::vector<std::pair<int, int>> joins;  // (last keyframe of a segment, first of the next)
+  int loops_detected = 0, loops_accepted = 0;
+
+  // Tracking state (tracking thread; read under `mutex` by relocalisation).
+  TrackingState state = TrackingState::kNotInitialized;
+  FrameRecord last;
+  SE3d velocity;  // T_last_current of the last two tracked frames
+  int reference = 0;
+  int frames_since_keyframe = 0;
+  int ref_best_tracked = 0;
+  int lost_attempts = 0;
+  int segment = 0;
+  int relocalizations = 0;
+  int frames_seen = 0;
+  int64_t last_t_ns = 0;
+  SlamStageTimes times;  // features and tracking
+
+  // Place recognition (mapping thread adds, tracking queries).
+  std::mutex place_mutex;
+  PlaceDatabase place;
+
+  // Mapping thread.
+  DenseMap dense;
+  std::mutex queue_mutex;
+  std::condition_variable queue_cv;
+  std::deque<PendingKeyframe> pending;
+  bool stop = false;
+  std::thread mapper;
+  std::mutex times_mutex;
+  SlamStageTimes mapping_times;  // local BA, loop detection, optimisation
+
+  std::map<int, SE3d> final_poses;  // set by Finish for the dense outputs
+};
+
+SlamSystem::SlamSystem(const CameraModel& camera, const SlamOptions& options, double camera_height_m) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("slam options: " + why);
+  if (!camera.IsValid(&why)) throw InputError("slam camera: " + why);
+  impl_ = std::make_unique<Impl>(camera, options, camera_height_m);
+}
+
+SlamSystem::~SlamSystem() = default;
+
+TrackResult SlamSystem::Track(int64_t t_ns, const ImageRgb8& rgb, const ImageF32& depth_z_m) {
+  return impl_->Track(t_ns, rgb, depth_z_m);
+}
+
+SlamSummary SlamSystem::Finish() { return impl_->Finish(); }
+
+PlyData SlamSystem::BuildMap() const { return impl_->dense.BuildCloud(impl_->final_poses); }
+
+OccupancyGrid SlamSystem::BuildGrid(double floor_z) const {
+  return impl_->dense.BuildGrid(impl_->final_poses, floor_z);
+}
+
+}  // namespace simslam
