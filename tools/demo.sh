@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # `make demo`: the main job on the embedded default scene. Each pipeline stage
-# extends it (scene, render, generate; SLAM and scoring when they land).
+# extends it (scene, render, generate, SLAM and its scores).
 set -euo pipefail
 simslam="$1"
 out="$2"
@@ -26,6 +26,14 @@ done
 echo
 echo "== generate: a MAOMaps-like pair of overlapping sequences (configs/demo_pair.yaml)"
 "$simslam" generate "$(dirname "$0")/../configs/demo_pair.yaml" --out "$out/pair" --force
+
+echo
+echo "== slam: the RGB-D SLAM on both sequences of the pair, scored by eval"
+for seq in first second; do
+  "$simslam" slam "$out/pair/$seq" --out "$out/slam/$seq" --quiet
+  "$simslam" eval run "$out/pair/$seq" "$out/slam/$seq" --out "$out/slam/$seq/report" |
+    grep -E "frames tracked|^ATE rmse|^AME_nn  |^AME view \(all\)"
+done
 echo
 echo "demo outputs in $(cd "$out" && pwd):"
 echo "  scene.ply              the default scene (open in MeshLab, CloudCompare, Open3D)"
@@ -34,3 +42,5 @@ echo "  render/viewN/          rgb.png, depth.png (16-bit, x5000), range.exr, no
 echo "  render_osmesa/viewN/   the same views from the rasterizer"
 echo "  pair/first, pair/second  TUM RGB-D sequences (rgb/, depth/, groundtruth.txt, calibration.yaml, gt_cloud.ply, ...)"
 echo "  pair/pair.json         overlap IoU, trajectory lengths, point counts; gt_cloud_merged.ply, gt_grid_merged.pgm"
+echo "  slam/first, slam/second  SLAM runs: trajectory.txt, map.ply, grid.pgm, timing.json, run.json"
+echo "  slam/*/report/         metrics.json and report.html (open in a browser)"

@@ -53,6 +53,7 @@ map:
   min_depth: 0.1
   max_depth: 4.0
   pixel_stride: 2
+  max_edge_step: 0.03      # depth step to a neighbour (fraction) that marks a silhouette pixel
   grid_resolution: 0.05
   obstacle_min_height: 0.10
   obstacle_max_height: 1.50

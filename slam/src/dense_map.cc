@@ -101,6 +101,22 @@ void RadixSortLowBits(KeyedPoint* data, KeyedPoint* scratch, size_t count, int b
   if (in != data) std::copy(in, in + count, data);
 }
 
+// Whether pixel (x, y) sits on a depth discontinuity: a 4-neighbour with
+// depth differs from it by more than `ratio` of its depth. Silhouette
+// points are where a small pose or voxel error moves a point off a thin
+// object, so the view-based map error would score the wall behind it.
+bool IsOnDepthEdge(const ImageF32& depth, int x, int y, float ratio) {
+  const float z = depth.at(x, y);
+  const int dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
+  for (int k = 0; k < 4; ++k) {
+    const int xx = x + dx[k], yy = y + dy[k];
+    if (xx < 0 || yy < 0 || xx >= depth.width || yy >= depth.height) continue;
+    const float n = depth.at(xx, yy);
+    if (n > 0.0f && std::abs(n - z) > ratio * z) return true;
+  }
+  return false;
+}
+
 // One point per occupied voxel: the mean position and colour of the points in
 // it, ordered by voxel coordinates (x, then y, then z).
 //
@@ -249,6 +265,7 @@ bool DenseMapOptions::IsValid(std::string* why) const {
     return Fail(why, "max_depth must be finite and > min_depth");
   }
   if (pixel_stride < 1) return Fail(why, "pixel_stride must be >= 1");
+  if (!(max_edge_step > 0.0)) return Fail(why, "max_edge_step must be > 0");
   if (!(grid_resolution > 0.0 && std::isfinite(grid_resolution))) {
     return Fail(why, "grid_resolution must be > 0 and finite");
   }
@@ -350,6 +367,7 @@ void DenseMap::AddKeyframe(int keyframe_id, const ImageF32& depth_z_m, const Ima
   Eigen::AlignedBox3f bounds;
   const auto min_depth = static_cast<float>(options.min_depth);
   const auto max_depth = static_cast<float>(options.max_depth);
+  const auto edge_ratio = static_cast<float>(options.max_edge_step);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < columns; ++c) {
       const int x = c * stride, y = r * stride;
@@ -357,6 +375,7 @@ void DenseMap::AddKeyframe(int keyframe_id, const ImageF32& depth_z_m, const Ima
       // 0 means no measurement even when min_depth is 0; written so that NaN
       // fails too.
       if (!(depth > 0.0f && depth >= min_depth && depth <= max_depth)) continue;
+      if (IsOnDepthEdge(depth_z_m, x, y, edge_ratio)) continue;
       const Eigen::Vector3f& ray = impl_->rays[static_cast<size_t>(r) * columns + c];
       if (std::isnan(ray.z())) continue;
       p_camera.push_back(depth * ray);

@@ -127,6 +127,7 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
               {"min_depth", m.min_depth},
               {"max_depth", m.max_depth},
               {"pixel_stride", m.pixel_stride},
+              {"max_edge_step", m.max_edge_step},
               {"grid_resolution", m.grid_resolution},
               {"obstacle_min_height", m.obstacle_min_height},
               {"obstacle_max_height", m.obstacle_max_height},
@@ -210,12 +211,13 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     }
   });
   ReadSection(root, "map", &o.map, [](const ConfigNode& n, DenseMapOptions* m) {
-    n.ExpectKeys({"voxel_size", "min_depth", "max_depth", "pixel_stride", "grid_resolution",
+    n.ExpectKeys({"voxel_size", "min_depth", "max_depth", "pixel_stride", "max_edge_step", "grid_resolution",
                   "obstacle_min_height", "obstacle_max_height", "grid_margin"});
     Read(n, "voxel_size", &m->voxel_size);
     Read(n, "min_depth", &m->min_depth);
     Read(n, "max_depth", &m->max_depth);
     Read(n, "pixel_stride", &m->pixel_stride);
+    Read(n, "max_edge_step", &m->max_edge_step);
     Read(n, "grid_resolution", &m->grid_resolution);
     Read(n, "obstacle_min_height", &m->obstacle_min_height);
     Read(n, "obstacle_max_height", &m->obstacle_max_height);

@@ -71,6 +71,9 @@ DenseMapOptions EveryPixel() {
   DenseMapOptions options;
   options.voxel_size = kOnePixelVoxel;
   options.pixel_stride = 1;
+  // The tests below place single pixels at chosen depths; the silhouette
+  // filter has its own test.
+  options.max_edge_step = 1e9;
   return options;
 }
 
@@ -162,6 +165,26 @@ TEST(DenseMapTest, PixelStrideAndDepthRangeSelectPixels) {
   DenseMap from_zero(options);
   from_zero.AddKeyframe(0, depth, PixelColors(camera), camera);
   EXPECT_EQ(from_zero.BuildCloud({{0, SE3d()}}).positions.size(), static_cast<size_t>(32 * 24 - 4));
+}
+
+TEST(DenseMapTest, SilhouettePixelsStayOutOfTheMap) {
+  // A box face at 1 m in front of a wall at 2 m: the pixels on either side
+  // of the step are dropped, the rest of both surfaces stays.
+  const CameraModel camera = TestCamera();
+  DenseMapOptions options = EveryPixel();
+  options.max_edge_step = DenseMapOptions().max_edge_step;
+  ImageF32 depth = ConstantDepth(camera, 2.0f);
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < 20; ++x) depth.at(x, y) = 1.0f;
+  }
+  DenseMap map(options);
+  map.AddKeyframe(0, depth, PixelColors(camera), camera);
+  const PlyData cloud = map.BuildCloud({{0, SE3d()}});
+  EXPECT_EQ(cloud.positions.size(), static_cast<size_t>(camera.width - 2) * camera.height);
+  for (const Eigen::Vector3f& p : cloud.positions) {
+    const double u = camera.Project(p.cast<double>())->x();
+    EXPECT_TRUE(std::lround(u) < 19 || std::lround(u) > 20) << u;
+  }
 }
 
 TEST(DenseMapTest, PointsInOneVoxelBecomeTheirMean) {

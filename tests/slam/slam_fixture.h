@@ -18,8 +18,9 @@
 
 namespace simslam::test {
 
-// A hand-held tour around one room at 320x240 and 30 Hz that returns to its
-// start (a loop), with the Kinect v1 depth model next to the exact depth.
+// A hand-held tour around one furnished, textured room at 320x240 and 30 Hz
+// that comes back near its start (a loop), with the Kinect v1 depth model
+// next to the exact depth.
 inline std::string HandheldLoopConfig() {
   return "scene:\n"
          "  type: procedural\n"
@@ -27,6 +28,8 @@ inline std::string HandheldLoopConfig() {
          "  num_rooms: 2\n"
          "  total_area: 30\n"
          "  seed: 3\n"
+         "  texture_set: rich\n"
+         "  furniture_density: 0.8\n"
          "trajectory:\n"
          "  type: tour\n"
          "  rate_hz: 30\n"

@@ -118,6 +118,7 @@ TEST_F(SlamInputTest, RunStoppingErrorsAreOneLine) {
   EXPECT_NE(test::InputErrorMessage([&] { Run(Path("nowhere")); }).find("not a folder"), std::string::npos);
 
   // A folder with someone else's files is left alone.
+  fs::create_directories(Path("run"));
   Write("run/notes.txt", "mine");
   EXPECT_NE(test::InputErrorMessage([&] { Run(seq); }).find("--force"), std::string::npos);
   EXPECT_EQ(ReadFileBytes(Path("run/notes.txt")), "mine");
