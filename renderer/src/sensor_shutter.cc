@@ -43,6 +43,12 @@ bool RollingShutterOptions::IsValid(std::string* why) const {
 
 Frame RenderMotionBlur(const RenderFunction& render, const SE3d& T_world_camera_open,
                        const SE3d& T_world_camera_close, const MotionBlurOptions& options) {
+  return RenderMotionBlur(
+      render, [&](double u) { return Interpolate(T_world_camera_open, T_world_camera_close, u); }, options);
+}
+
+Frame RenderMotionBlur(const RenderFunction& render, const PoseAtFunction& T_world_camera_at,
+                       const MotionBlurOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("motion_blur." + why);
   const int n = options.samples;
@@ -50,7 +56,7 @@ Frame RenderMotionBlur(const RenderFunction& render, const SE3d& T_world_camera_
   Frame middle;
   uint64_t rays = 0;
   for (int i = 0; i < n; ++i) {
-    Frame sub = render(Interpolate(T_world_camera_open, T_world_camera_close, (i + 0.5) / n));
+    Frame sub = render(T_world_camera_at((i + 0.5) / n));
     if (sum.empty()) sum.assign(sub.rgb_linear.data.size(), 0.0);
     SIMSLAM_CHECK(sub.rgb_linear.data.size() == sum.size());
     for (size_t j = 0; j < sum.size(); ++j) sum[j] += sub.rgb_linear.data[j];
@@ -58,7 +64,7 @@ Frame RenderMotionBlur(const RenderFunction& render, const SE3d& T_world_camera_
     if (n % 2 == 1 && i == n / 2) middle = std::move(sub);
   }
   if (n % 2 == 0) {
-    middle = render(Interpolate(T_world_camera_open, T_world_camera_close, 0.5));
+    middle = render(T_world_camera_at(0.5));
     rays += middle.rays_traced;
     SIMSLAM_CHECK(middle.rgb_linear.data.size() == sum.size());
   }
@@ -72,6 +78,12 @@ Frame RenderMotionBlur(const RenderFunction& render, const SE3d& T_world_camera_
 
 Frame RenderRollingShutter(const RenderFunction& render, const SE3d& T_world_camera_first_row,
                            const SE3d& T_world_camera_last_row, const RollingShutterOptions& options) {
+  return RenderRollingShutter(
+      [&](double u) { return render(Interpolate(T_world_camera_first_row, T_world_camera_last_row, u)); },
+      options);
+}
+
+Frame RenderRollingShutter(const RenderAtFunction& render_at, const RollingShutterOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("rolling_shutter." + why);
   const int k_count = options.time_samples;
@@ -79,8 +91,7 @@ Frame RenderRollingShutter(const RenderFunction& render, const SE3d& T_world_cam
   uint64_t rays = 0;
   double back_face_sum = 0.0;
   for (int k = 0; k < k_count; ++k) {
-    renders.push_back(render(Interpolate(T_world_camera_first_row, T_world_camera_last_row,
-                                         static_cast<double>(k) / (k_count - 1))));
+    renders.push_back(render_at(static_cast<double>(k) / (k_count - 1)));
     rays += renders.back().rays_traced;
     back_face_sum += renders.back().back_face_fraction;
   }

@@ -190,6 +190,15 @@ FileRecord WriteCalibration(const std::string& path, const GenerateConfig& confi
   }
   y += "camera_height: " + FormatNumber(info.camera_height) + "  # m, mean camera height above the floor\n";
   y += "floor_z: " + FormatNumber(info.floor_z) + "\n";
+  // eval's view metric treats points farther than max_range (Euclidean)
+  // as unseen. The sensor model cuts depth_z at max_depth, and every point
+  // within that range has depth_z below it, so max_depth is the range the
+  // sensor surely covers. Exact depth has no cap to record (its PNGs
+  // saturate at 65535 / depth_scale = 13.107 m; range/ does not).
+  if (sensor.depth_enabled()) {
+    y += "max_range: " + FormatNumber(sensor.depth.max_depth) +
+         "  # m, the depth sensor model's max_depth (depth_z beyond it reads 0)\n";
+  }
   y += "depth_sensor:\n";
   for (const auto& [key, value] : sensor.depth.Describe()) y += "  " + key + ": " + value + "\n";
   const RgbSensorOptions& rgb = sensor.rgb;
@@ -212,6 +221,18 @@ FileRecord WriteCalibration(const std::string& path, const GenerateConfig& confi
   if (rgb.auto_exposure.enabled) {
     y += "  auto_exposure_target: " + FormatNumber(rgb.auto_exposure.target_luminance) + "\n";
     y += "  auto_exposure_smoothing: " + FormatNumber(rgb.auto_exposure.smoothing) + "\n";
+  }
+  const ShutterOptions& shutter = sensor.shutter;
+  y += std::string("  motion_blur: ") + (shutter.blur() ? "true" : "false") + "\n";
+  if (shutter.blur()) {
+    y += "  exposure_time: " + FormatNumber(shutter.exposure_time) + "  # s, centred on the timestamp\n";
+    y += "  motion_blur_samples: " + std::to_string(shutter.motion_blur.samples) + "\n";
+  }
+  y += std::string("  rolling_shutter: ") + (shutter.rolling() ? "true" : "false") + "\n";
+  if (shutter.rolling()) {
+    y += "  readout_time: " + FormatNumber(shutter.readout_time) +
+         "  # s, first row to last row, centred on the timestamp; depth stays global-shutter\n";
+    y += "  rolling_shutter_time_samples: " + std::to_string(shutter.rolling_shutter.time_samples) + "\n";
   }
   y += "  seed: " + std::to_string(rgb.seed) + "\n";
   return WriteRecorded(path, y);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -18,11 +19,11 @@
 
 #include "dataset_io.h"
 #include "pair.h"
-#include "simslam/core/progress.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/hash.h"
 #include "simslam/core/image.h"
+#include "simslam/core/progress.h"
 #include "simslam/core/rng.h"
 #include "simslam/scenes/export.h"
 #include "simslam/sim/ground_truth.h"
@@ -229,6 +230,41 @@ void ApplyStatelessSensors(Run& run, Sequence& seq, FrameJob& job) {
   }
 }
 
+// Frame `index` through the configured shutter: one render at the frame's
+// pose, or motion blur over the exposure and/or rolling shutter over the
+// readout, both centred on the timestamp, with poses along the trajectory.
+Frame RenderThroughShutter(Run& run, Renderer& renderer, const Sequence& seq, int index) {
+  const ShutterOptions& shutter = seq.sensor.shutter;
+  const CameraModel& camera = run.config.camera;
+  const SE3d& T_world_camera = seq.T_world_camera[static_cast<size_t>(index)];
+  if (!shutter.blur() && !shutter.rolling()) return renderer.Render(camera, T_world_camera);
+  const int64_t t_ns = seq.poses[static_cast<size_t>(index)].t_ns;
+  const auto pose_at = [&](double offset_s) {
+    return TrajectoryPoseAt(seq.poses, t_ns + static_cast<int64_t>(std::llround(offset_s * 1e9)));
+  };
+  const RenderFunction render = [&](const SE3d& T) { return renderer.Render(camera, T); };
+  // The image exposed around offset_s from the timestamp.
+  const auto exposed = [&](double offset_s) {
+    if (!shutter.blur()) return render(pose_at(offset_s));
+    return RenderMotionBlur(
+        render, [&](double u) { return pose_at(offset_s + (u - 0.5) * shutter.exposure_time); },
+        shutter.motion_blur);
+  };
+  if (!shutter.rolling()) return exposed(0.0);
+  Frame frame = RenderRollingShutter([&](double u) { return exposed((u - 0.5) * shutter.readout_time); },
+                                     shutter.rolling_shutter);
+  // Ground truth is global-shutter at the timestamp (see ShutterOptions).
+  Frame centre = render(T_world_camera);
+  frame.depth_z = std::move(centre.depth_z);
+  frame.range = std::move(centre.range);
+  frame.normal = std::move(centre.normal);
+  frame.instance = std::move(centre.instance);
+  frame.semantic = std::move(centre.semantic);
+  frame.back_face_fraction = centre.back_face_fraction;
+  frame.rays_traced += centre.rays_traced;
+  return frame;
+}
+
 void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector<int>& pending) {
   if (pending.empty()) return;
   Progress progress(seq.label, static_cast<int>(pending.size()), run.options.progress);
@@ -251,7 +287,7 @@ void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector
         return job;
       }) & tbb::make_filter<JobPtr, JobPtr>(tbb::filter_mode::serial_in_order, [&](JobPtr job) {
         const Clock::time_point start = Clock::now();
-        job->frame = renderer.Render(run.config.camera, seq.T_world_camera[static_cast<size_t>(job->index)]);
+        job->frame = RenderThroughShutter(run, renderer, seq, job->index);
         Timers::Add(&run.timers.render_ns, start);
         if (exposure) {
           const Clock::time_point sensor_start = Clock::now();

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "simslam/core/config.h"
@@ -159,8 +160,40 @@ void ParseDepthSensor(const ConfigNode& node, SensorModelOptions* depth) {
   if (!depth->IsValid(&why)) node.Fail(why);
 }
 
+// sensor.rgb.motion_blur and sensor.rgb.rolling_shutter. A camera cannot
+// expose or read out for longer than its frame interval, a bound that also
+// catches milliseconds written as seconds; TUM files have no fixed rate.
+void ParseShutter(const ConfigNode& rgb, const TrajectoryOptions& trajectory, ShutterOptions* shutter) {
+  const auto interval = [&](const ConfigNode& node, const std::string& key) {
+    const double value = node.Require<double>(key);
+    if (!(std::isfinite(value) && value >= 0.0)) node[key].Fail("must be >= 0 (seconds)");
+    const double frame_interval = 1.0 / trajectory.rate_hz;
+    if (trajectory.type != TrajectoryType::kTum && value > frame_interval) {
+      char bound[96];
+      std::snprintf(bound, sizeof bound, "must be <= the frame interval 1 / rate_hz = %.6g s",
+                    frame_interval);
+      node[key].Fail(bound);
+    }
+    return value;
+  };
+  if (rgb.Has("motion_blur")) {
+    const ConfigNode m = rgb["motion_blur"];
+    m.ExpectKeys({"exposure_time", "samples"});
+    shutter->exposure_time = interval(m, "exposure_time");
+    shutter->motion_blur.samples = m.Get<int>("samples", shutter->motion_blur.samples);
+    Validate(m, shutter->motion_blur);
+  }
+  if (rgb.Has("rolling_shutter")) {
+    const ConfigNode r = rgb["rolling_shutter"];
+    r.ExpectKeys({"readout_time", "time_samples"});
+    shutter->readout_time = interval(r, "readout_time");
+    shutter->rolling_shutter.time_samples = r.Get<int>("time_samples", shutter->rolling_shutter.time_samples);
+    Validate(r, shutter->rolling_shutter);
+  }
+}
+
 void ParseRgbSensor(const ConfigNode& node, RgbSensorOptions* rgb) {
-  node.ExpectKeys({"noise", "vignetting", "auto_exposure"});
+  node.ExpectKeys({"noise", "vignetting", "auto_exposure", "motion_blur", "rolling_shutter"});
   if (node.Has("noise")) {
     const ConfigNode n = node["noise"];
     n.ExpectKeys({"shot_gain", "read_variance"});
@@ -264,6 +297,17 @@ bool OutputOptions::IsValid(std::string* why) const {
   return true;
 }
 
+bool ShutterOptions::IsValid(std::string* why) const {
+  if (!(std::isfinite(exposure_time) && exposure_time >= 0.0))
+    return Fail(why, "motion_blur.exposure_time: must be >= 0");
+  if (!(std::isfinite(readout_time) && readout_time >= 0.0))
+    return Fail(why, "rolling_shutter.readout_time: must be >= 0");
+  std::string reason;
+  if (!motion_blur.IsValid(&reason)) return Fail(why, "motion_blur." + reason);
+  if (!rolling_shutter.IsValid(&reason)) return Fail(why, "rolling_shutter." + reason);
+  return true;
+}
+
 bool PairOptions::IsValid(std::string* why) const {
   if (!(iou_min >= 0.0 && iou_min <= iou_max && iou_max <= 1.0)) {
     return Fail(why, "iou_max: need 0 <= iou_min <= iou_max <= 1");
@@ -288,7 +332,8 @@ bool GenerateConfig::IsValid(std::string* why) const {
   return nested("trajectory", trajectory.IsValid(&reason)) && nested("camera", camera.IsValid(&reason)) &&
          nested("renderer", render.IsValid(&reason)) &&
          nested("sensor.depth", sensor.depth.IsValid(&reason)) &&
-         nested("sensor.rgb", sensor.rgb.IsValid(&reason)) && nested("output", output.IsValid(&reason)) &&
+         nested("sensor.rgb", sensor.rgb.IsValid(&reason)) &&
+         nested("sensor.rgb", sensor.shutter.IsValid(&reason)) && nested("output", output.IsValid(&reason)) &&
          nested("pair", !pair.enabled || pair.IsValid(&reason));
 }
 
@@ -313,9 +358,13 @@ GenerateConfig LoadGenerateConfig(const std::string& path, const ConfigOverrides
     const ConfigNode sensor = root["sensor"];
     sensor.ExpectKeys({"depth", "rgb"});
     if (sensor.Has("depth")) ParseDepthSensor(sensor["depth"], &config.sensor.depth);
-    if (sensor.Has("rgb")) ParseRgbSensor(sensor["rgb"], &config.sensor.rgb);
+    if (sensor.Has("rgb")) {
+      ParseRgbSensor(sensor["rgb"], &config.sensor.rgb);
+      ParseShutter(sensor["rgb"], config.trajectory, &config.sensor.shutter);
+    }
   }
   config.sensor.rgb.tone_map = config.render.tone_map;
+  config.sensor.shutter.motion_blur.tone_map = config.render.tone_map;
   if (root.Has("output")) ParseOutput(root["output"], &config.output);
   config.seed = root.Get<uint64_t>("seed", config.seed);
   if (root.Has("pair")) ParsePair(root["pair"], &config.pair);

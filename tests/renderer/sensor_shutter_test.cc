@@ -2,6 +2,8 @@
 // is a known function of the pose.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "simslam/core/error.h"
 #include "simslam/renderer/sensor.h"
 
@@ -58,6 +60,29 @@ TEST(SensorShutterTest, MotionBlurAveragesColourAndKeepsMidExposureGroundTruth) 
   EXPECT_EQ(blurred.rays_traced, 50u);  // 4 sub-frames and the mid-exposure GT render
   options.samples = 0;
   EXPECT_THROW(RenderMotionBlur(StubRender, At(0.0), At(0.4), options), InputError);
+}
+
+TEST(SensorShutterTest, MotionBlurAlongACurvedPathSamplesThePoseFunction) {
+  MotionBlurOptions options;
+  options.samples = 4;
+  // x(u) = u^2: the straight path between the ends would average 0.5 and
+  // render the ground truth at 0.5; the path averages the samples' u^2 and
+  // renders the ground truth at x(0.5) = 0.25.
+  const Frame blurred = RenderMotionBlur(
+      StubRender, [](double u) { return At(u * u); }, options);
+  double mean_x = 0.0;
+  for (int i = 0; i < 4; ++i) mean_x += std::pow((i + 0.5) / 4.0, 2) / 4.0;
+  EXPECT_NEAR(blurred.rgb_linear.at(0, 0, 0), 0.1 + mean_x, kValueTolerance);
+  EXPECT_NEAR(blurred.depth_z.at(3, 3), 2.0 + 0.25, kValueTolerance);
+}
+
+TEST(SensorShutterTest, RollingShutterOverRenderAtTakesEachRowFromItsReadoutTime) {
+  RollingShutterOptions options;
+  options.time_samples = 3;  // u = 0, 1/2, 1
+  const Frame frame = RenderRollingShutter([](double u) { return StubRender(At(10.0 * u)); }, options);
+  EXPECT_NEAR(frame.depth_z.at(0, 0), 2.0, kValueTolerance);
+  EXPECT_NEAR(frame.depth_z.at(0, kHeight / 2), 2.0 + 5.0, kValueTolerance);
+  EXPECT_NEAR(frame.depth_z.at(0, kHeight - 1), 2.0 + 10.0, kValueTolerance);
 }
 
 TEST(SensorShutterTest, RollingShutterRowsComeFromTheNearestReadoutTime) {

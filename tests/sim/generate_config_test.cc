@@ -97,6 +97,36 @@ TEST(GenerateConfigTest, BadInputNamesFileLineAndKey) {
               HasSubstr("pair: varying the trajectories needs trajectory type tour"));
 }
 
+TEST(GenerateConfigTest, ShutterKeysComeThroughAndBadOnesNameTheirLine) {
+  TempDir dir;
+  std::string text = TestConfigText();
+  text.replace(text.find("{noise: {shot_gain: 0.001}}"), 27,
+               "{motion_blur: {exposure_time: 0.02, samples: 5}, rolling_shutter: {readout_time: 0.03}}");
+  const GenerateConfig config = Load(dir, text);
+  EXPECT_DOUBLE_EQ(config.sensor.shutter.exposure_time, 0.02);
+  EXPECT_EQ(config.sensor.shutter.motion_blur.samples, 5);
+  EXPECT_DOUBLE_EQ(config.sensor.shutter.readout_time, 0.03);
+  EXPECT_EQ(config.sensor.shutter.rolling_shutter.time_samples, RollingShutterOptions{}.time_samples);
+  EXPECT_FALSE(config.sensor.rgb_enabled());  // the shutter is part of rendering, not the post-render chain
+
+  const auto with_rgb = [](const std::string& rgb) {
+    std::string t = TestConfigText();
+    return t.replace(t.find("{noise: {shot_gain: 0.001}}"), 27, rgb);
+  };
+  EXPECT_EQ(ErrorOf(with_rgb("{motion_blur: {exposure_time: -0.01}}")),
+            "gen.yaml:15: sensor.rgb.motion_blur.exposure_time: must be >= 0 (seconds)");
+  EXPECT_EQ(ErrorOf(with_rgb("{motion_blur: {exposure_time: 0.01, samples: 0}}")),
+            "gen.yaml:15: sensor.rgb.motion_blur.samples: must be in [1, 1024]");
+  EXPECT_EQ(ErrorOf(with_rgb("{motion_blur: {samples: 4}}")),
+            "gen.yaml:15: sensor.rgb.motion_blur: missing required key 'exposure_time'");
+  // rate_hz 10: a readout of 0.5 s is longer than a frame (milliseconds meant?).
+  EXPECT_EQ(ErrorOf(with_rgb("{rolling_shutter: {readout_time: 0.5}}")),
+            "gen.yaml:15: sensor.rgb.rolling_shutter.readout_time: must be <= the frame interval 1 / "
+            "rate_hz = 0.1 s");
+  EXPECT_EQ(ErrorOf(with_rgb("{rolling_shutter: {readout_time: 0.01, time_samples: 1}}")),
+            "gen.yaml:15: sensor.rgb.rolling_shutter.time_samples: must be in [2, 1024]");
+}
+
 TEST(GenerateConfigTest, ShippedConfigsLoad) {
   for (const char* name : {"demo_pair.yaml", "maomaps_like.yaml", "icl_like.yaml", "demo_sequence.yaml"}) {
     const GenerateConfig config = LoadGenerateConfig(std::string(SIMSLAM_SOURCE_DIR) + "/configs/" + name);

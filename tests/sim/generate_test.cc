@@ -173,6 +173,10 @@ TEST_F(GenerateTest, CalibrationMatchesTheCamera) {
   EXPECT_EQ(calib["range_kind"].as<std::string>(), "euclidean");
   EXPECT_EQ(calib["distortion"].as<std::string>(), "none");
   EXPECT_EQ(calib["depth_sensor"]["model"].as<std::string>(), "kinect_v1");
+  // eval's view metric reads the sensor's range from here (issue 4).
+  EXPECT_EQ(calib["max_range"].as<double>(), config_->sensor.depth.max_depth);
+  EXPECT_FALSE(calib["rgb_sensor"]["motion_blur"].as<bool>());
+  EXPECT_FALSE(calib["rgb_sensor"]["rolling_shutter"].as<bool>());
   EXPECT_NEAR(calib["camera_height"].as<double>(), config_->trajectory.camera_height, 1e-6);
 }
 

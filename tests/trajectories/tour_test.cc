@@ -8,6 +8,7 @@
 #include "box_scenes.h"
 #include "simslam/core/error.h"
 #include "simslam/scenes/procedural.h"
+#include "simslam/trajectories/spline.h"
 #include "simslam/trajectories/trajectory.h"
 
 namespace simslam {
@@ -139,6 +140,68 @@ TEST_F(ApartmentTourTest, ExampleConfigsGenerateCollisionFree) {
     EXPECT_GT(summary.frames, 100) << name;
     EXPECT_GE(MinClearance(poses, *checker_), options.clearance) << name;
   }
+}
+
+// Closest approach to the mesh of the plan's spline within `radius` of
+// `spot` (x-y), sampled every centimetre.
+double SplineClearanceNear(const TourPlan& plan, const CollisionChecker& checker, const Eigen::Vector2d& spot,
+                           double radius) {
+  const CatmullRomPath path(plan.waypoints);
+  double d = std::numeric_limits<double>::infinity();
+  for (double s = 0.0; s <= path.length(); s += 0.01) {
+    const Eigen::Vector3d p = path.Position(s);
+    if ((p.head<2>() - spot).norm() <= radius) d = std::min(d, checker.Clearance(p));
+  }
+  return d;
+}
+
+TEST(TourTest, AKeepOutSpotWidensTheMarginAroundIt) {
+  // A pillar beside the west room's loop: the plain route passes it at 0.42 m.
+  Scene scene = testing::TwoRooms();
+  testing::AddBox(&scene, {1.8f, 1.1f, 0.f}, {2.2f, 1.4f, 2.5f}, "pillar");
+  const CollisionChecker checker(scene);
+  TourOptions options;
+  options.close_loop = true;
+  const TourPlan plain = PlanTour(scene, checker, options);
+  ASSERT_TRUE(plain.ok) << plain.message;
+  const Eigen::Vector2d spot(2.0, 1.25);  // the pillar's centre
+  const TourKeepOut keep_out{spot, 1.0, 0.2};
+  // Verified like the rest of the spline: clearance plus half the margin.
+  const double widened = options.clearance + 0.5 * (options.margin + keep_out.extra_margin);
+  const double before = SplineClearanceNear(plain, checker, spot, keep_out.radius);
+  const TourPlan replanned = PlanTour(scene, checker, options, {keep_out});
+  ASSERT_TRUE(replanned.ok) << replanned.message;
+  const double after = SplineClearanceNear(replanned, checker, spot, keep_out.radius);
+  EXPECT_LT(before, widened);
+  EXPECT_GE(after, widened);
+}
+
+// The bug: a robot tour that came 3 mm inside the 0.3 m clearance at one
+// corner was planned again with 5 cm more margin everywhere, which closed
+// the study's door, so the tour failed (about 1 in 36 scene/seed pairs of
+// configs/trajectories/robot_tour.yaml in 5-room flats). The margin now
+// grows only around the spot.
+TEST(TourRegressionTest, RobotTourShortOfTheClearanceAtOneCornerIsReplannedThereNotEverywhere) {
+  ProceduralOptions flat;
+  flat.num_rooms = 5;
+  flat.total_area = 80.0;
+  flat.seed = 4;
+  const Scene scene = GenerateProceduralScene(flat);
+  const CollisionChecker checker(scene);
+  const std::string config = std::string(SIMSLAM_SOURCE_DIR) + "/configs/trajectories/robot_tour.yaml";
+  TrajectoryOptions options = ParseTrajectoryOptions(ConfigNode::LoadFile(config)["trajectory"]);
+  options.seed = 2;
+
+  // What the old retry did: the wider margin everywhere closes a door.
+  TourOptions wider = options.tour;
+  wider.clearance = options.clearance, wider.camera_height = options.camera_height, wider.seed = options.seed;
+  wider.margin += 0.05;
+  EXPECT_THAT(PlanTour(scene, checker, wider).message, ::testing::HasSubstr("cannot be reached"));
+
+  TrajectorySummary summary;
+  const std::vector<StampedPose> poses = GenerateTrajectory(options, scene, checker, &summary);
+  EXPECT_EQ(summary.rooms_visited.size(), static_cast<size_t>(options.tour.max_rooms));
+  EXPECT_GE(MinClearance(poses, checker), options.clearance);
 }
 
 }  // namespace

@@ -249,5 +249,35 @@ TEST(TrajectoryTest, TumFileLoadsRelativeToTheYaml) {
   std::filesystem::remove_all(dir);
 }
 
+// Three samples 0.1 s apart along +x, the last two turned about z by 0.2 rad.
+std::vector<StampedPose> ThreeSamples() {
+  const auto pose = [](int64_t t_ns, double x, double yaw) {
+    return StampedPose{t_ns, SE3d(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                                  Eigen::Vector3d(x, 0.0, 1.0))};
+  };
+  return {pose(1'000'000'000, 0.0, 0.0), pose(1'100'000'000, 0.1, 0.0), pose(1'200'000'000, 0.3, 0.2)};
+}
+
+TEST(TrajectoryPoseAtTest, SamplesAreExactAndBetweenThemItInterpolates) {
+  const std::vector<StampedPose> poses = ThreeSamples();
+  for (const StampedPose& p : poses) {
+    EXPECT_EQ(TrajectoryPoseAt(poses, p.t_ns).Matrix(), p.T_world_camera.Matrix());
+  }
+  const SE3d quarter = TrajectoryPoseAt(poses, 1'125'000'000);  // u = 1/4 of the second segment
+  EXPECT_NEAR(quarter.translation().x(), 0.15, kPositionTol);
+  EXPECT_NEAR(RotationAngle(quarter.rotation()), 0.05, kAngleTol);
+}
+
+TEST(TrajectoryPoseAtTest, BeyondTheEndsTheEndSegmentsContinueAtConstantVelocity) {
+  const std::vector<StampedPose> poses = ThreeSamples();
+  const SE3d before = TrajectoryPoseAt(poses, 950'000'000);  // u = -1/2 of the first segment
+  EXPECT_NEAR(before.translation().x(), -0.05, kPositionTol);
+  EXPECT_NEAR(RotationAngle(before.rotation()), 0.0, kAngleTol);
+  const SE3d after = TrajectoryPoseAt(poses, 1'250'000'000);  // u = 3/2 of the last segment
+  EXPECT_NEAR(after.translation().x(), 0.4, kPositionTol);
+  EXPECT_NEAR(RotationAngle(after.rotation()), 0.3, kAngleTol);
+  EXPECT_EQ(TrajectoryPoseAt({poses[1]}, 0).Matrix(), poses[1].T_world_camera.Matrix());
+}
+
 }  // namespace
 }  // namespace simslam

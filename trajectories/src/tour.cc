@@ -24,6 +24,16 @@ constexpr double kMinGoalSpacing = 0.3;
 constexpr double kSplineStep = 0.05;  // m between spline samples when verifying
 constexpr int kMaxRefinements = 64;
 
+// The margin the keep-out spots add at p (overlapping spots add up), on the
+// grid or on the spline.
+double KeepOutMargin(const std::vector<TourKeepOut>& keep_out, const Eigen::Vector2d& p, bool grid) {
+  double extra = 0.0;
+  for (const TourKeepOut& k : keep_out) {
+    if ((!grid || k.grid) && (p - k.center).norm() <= k.radius) extra += k.extra_margin;
+  }
+  return extra;
+}
+
 struct Cell {
   int x = 0, y = 0;
   bool operator==(const Cell&) const = default;
@@ -31,7 +41,8 @@ struct Cell {
 
 class FloorGrid {
  public:
-  FloorGrid(const Scene& scene, const CollisionChecker& checker, const TourOptions& options, double floor_z)
+  FloorGrid(const Scene& scene, const CollisionChecker& checker, const TourOptions& options,
+            const std::vector<TourKeepOut>& keep_out, double floor_z)
       : resolution_(options.resolution) {
     Box3 box;
     for (const Room& room : scene.rooms) {
@@ -43,20 +54,27 @@ class FloorGrid {
     height_ = static_cast<int>(std::ceil((box.max.y() - box.min.y()) / resolution_)) + 4;
     free_.assign(static_cast<size_t>(width_) * height_, 0);
     clearance_.assign(free_.size(), 0.f);
-    const double required = options.clearance + options.margin;
     const double camera_z = floor_z + options.camera_height;
     // The band from just above the floor's own clearance to the camera: a
     // table top or a shelf below the camera blocks a cell as a wall does.
-    std::vector<double> band;
-    const double lowest = std::min(camera_z, floor_z + required + 0.01);
-    const int layers = std::max(1, static_cast<int>(std::ceil((camera_z - lowest) / options.clearance)) + 1);
-    for (int k = 0; k < layers; ++k) {
-      band.push_back(layers == 1 ? camera_z : lowest + (camera_z - lowest) * k / (layers - 1));
-    }
+    const auto band_for = [&](double required) {
+      std::vector<double> band;
+      const double lowest = std::min(camera_z, floor_z + required + 0.01);
+      const int layers =
+          std::max(1, static_cast<int>(std::ceil((camera_z - lowest) / options.clearance)) + 1);
+      for (int k = 0; k < layers; ++k) {
+        band.push_back(layers == 1 ? camera_z : lowest + (camera_z - lowest) * k / (layers - 1));
+      }
+      return band;
+    };
+    const std::vector<double> common_band = band_for(options.clearance + options.margin);
     tbb::parallel_for(0, height_, [&](int y) {
       for (int x = 0; x < width_; ++x) {
         const Eigen::Vector2d p = Center({x, y});
         if (!InRegion(scene, p)) continue;
+        const double extra = KeepOutMargin(keep_out, p, /*grid=*/true);
+        const double required = options.clearance + options.margin + extra;
+        const std::vector<double> band = extra > 0.0 ? band_for(required) : common_band;
         bool free = true;
         for (double z : band) {
           if (z == camera_z) continue;
@@ -293,7 +311,8 @@ bool TourOptions::IsValid(std::string* why) const {
   return true;
 }
 
-TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const TourOptions& options) {
+TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const TourOptions& options,
+                  const std::vector<TourKeepOut>& keep_out) {
   SIMSLAM_CHECK(options.IsValid(nullptr));
   TourPlan plan;
   auto fail = [&plan](const std::string& message) {
@@ -316,7 +335,7 @@ TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const Tou
 
   const double floor_z = FloorHeight(checker, start_room);
   const double required = options.clearance + options.margin;
-  const FloorGrid grid(scene, checker, options, floor_z);
+  const FloorGrid grid(scene, checker, options, keep_out, floor_z);
   const std::vector<int> component = grid.Components();
   const Eigen::Vector2d start_center = 0.5 * (start_room.min + start_room.max).cast<double>();
   // The walkable area is the start room's largest free component.
@@ -396,7 +415,9 @@ TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const Tou
   };
   // Verify at clearance + margin / 2: the other half is left to the motion
   // model's deviation from the spline.
-  const double verify = options.clearance + 0.5 * options.margin;
+  const auto verify_at = [&](const Eigen::Vector3d& p) {
+    return options.clearance + 0.5 * (options.margin + KeepOutMargin(keep_out, p.head<2>(), /*grid=*/false));
+  };
   for (int round = 0;; ++round) {
     std::vector<Eigen::Vector3d> waypoints;
     for (size_t k : keep) waypoints.push_back(to_world(k));
@@ -406,9 +427,9 @@ TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const Tou
       const double s0 = path.WaypointArcLength(seg), s1 = path.WaypointArcLength(seg + 1);
       const int steps = std::max(1, static_cast<int>(std::ceil((s1 - s0) / kSplineStep)));
       for (int k = 0; k < steps; ++k) {
-        const SegmentClearance c =
-            checker.CheckSegment(path.Position(s0 + (s1 - s0) * k / steps),
-                                 path.Position(s0 + (s1 - s0) * (k + 1) / steps), verify);
+        const Eigen::Vector3d a = path.Position(s0 + (s1 - s0) * k / steps);
+        const Eigen::Vector3d b = path.Position(s0 + (s1 - s0) * (k + 1) / steps);
+        const SegmentClearance c = checker.CheckSegment(a, b, verify_at(0.5 * (a + b)));
         if (!c.clear) {
           refine.push_back(seg);
           break;

@@ -21,9 +21,11 @@ constexpr double kSamePointM = 1e-6;
 // (kappa h^2 / 8) is far below any clearance.
 constexpr double kCheckStepM = 0.05;
 // A tour whose camera poses come too close is planned again with this much
-// more margin, at most kTourAttempts times in all.
+// more margin within kTourKeepOutRadiusM of every spot where they did, at
+// most kTourAttempts times in all.
 constexpr double kTourMarginStepM = 0.05;
-constexpr int kTourAttempts = 4;
+constexpr double kTourKeepOutRadiusM = 0.75;
+constexpr int kTourAttempts = 6;
 
 // Truncated, not rounded: 0.299 m must not read as a clearance of 0.30 m.
 std::string FormatMetres(double d) {
@@ -177,15 +179,26 @@ struct PoseViolation {
   size_t pose;
   SegmentClearance clearance;
 };
+// The first violation, and when `spots` is given the x-y of every one, at
+// most one per keep-out radius, for local re-planning.
 std::optional<PoseViolation> CheckPoses(const std::vector<StampedPose>& poses,
-                                        const CollisionChecker& checker, double clearance) {
+                                        const CollisionChecker& checker, double clearance,
+                                        std::vector<Eigen::Vector2d>* spots = nullptr) {
+  std::optional<PoseViolation> first;
   for (size_t i = 0; i < poses.size(); ++i) {
     const Eigen::Vector3d& p = poses[i].T_world_camera.translation();
     const Eigen::Vector3d& next = poses[std::min(i + 1, poses.size() - 1)].T_world_camera.translation();
     const SegmentClearance c = checker.CheckSegment(p, next, clearance);
-    if (!c.clear) return PoseViolation{i, c};
+    if (c.clear) continue;
+    if (!first) first = PoseViolation{i, c};
+    if (!spots) break;
+    const Eigen::Vector2d where = c.where.head<2>();
+    const bool seen = std::any_of(spots->begin(), spots->end(), [&](const Eigen::Vector2d& s) {
+      return (s - where).norm() < kTourKeepOutRadiusM;
+    });
+    if (!seen) spots->push_back(where);
   }
-  return std::nullopt;
+  return first;
 }
 
 // The arc length of the path point nearest to p (for naming a segment).
@@ -313,23 +326,39 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
     if (check) violation = CheckPoses(poses, checker, options.clearance);
   } else if (options.type == TrajectoryType::kTour) {
     // The motion model can cut a corner the planner left room for; the tour
-    // is then planned again further from the mesh (deterministically).
+    // is then planned again further from the mesh around each spot where it
+    // did (deterministically). Only there: a margin grown everywhere closes
+    // the narrowest door of the flat before it moves the route off one
+    // corner (1 in 36 robot tours failed that way by a few millimetres).
     TourOptions tour = options.tour;
     tour.clearance = options.clearance, tour.camera_height = options.camera_height, tour.seed = options.seed;
+    std::vector<TourKeepOut> keep_out;
+    size_t newest = 0;  // keep_out[newest..] came from the last plan's poses
     for (int attempt = 0; attempt < kTourAttempts; ++attempt) {
-      const TourPlan plan = PlanTour(scene, checker, tour);
+      const TourPlan plan = PlanTour(scene, checker, tour, keep_out);
       if (!plan.ok) {
         if (attempt == 0) Fail(options.location, options.key + ".tour", plan.message);
-        break;  // the wider margin closed a door: report the narrower plan's pose
+        // The wider grid closed the way (a spot by a door): hold only the
+        // spline further there.
+        bool relaxed = false;
+        for (size_t k = newest; k < keep_out.size(); ++k) {
+          relaxed = relaxed || keep_out[k].grid;
+          keep_out[k].grid = false;
+        }
+        if (!relaxed) break;  // report the previous plan's pose
+        continue;
       }
       path.emplace(plan.waypoints);
       poses = options.motion == MotionModel::kRobot ? FollowRobot(options, *path, plan.waypoints.front().z())
                                                     : FollowFree(options, *path);
-      violation = check ? CheckPoses(poses, checker, options.clearance) : std::nullopt;
+      std::vector<Eigen::Vector2d> spots;
+      violation = check ? CheckPoses(poses, checker, options.clearance, &spots) : std::nullopt;
       rooms_visited.clear();
       for (int room : plan.rooms_visited) rooms_visited.push_back(scene.rooms[room].name);
-      tour.margin += kTourMarginStepM;
-      if (!violation || !tour.IsValid(nullptr)) break;
+      if (!violation) break;
+      newest = keep_out.size();
+      for (const Eigen::Vector2d& spot : spots)
+        keep_out.push_back({spot, kTourKeepOutRadiusM, kTourMarginStepM});
     }
   } else {
     std::vector<Eigen::Vector3d> waypoints = options.waypoints;
@@ -370,6 +399,24 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
     summary->rooms_visited = std::move(rooms_visited);
   }
   return poses;
+}
+
+SE3d TrajectoryPoseAt(const std::vector<StampedPose>& poses, int64_t t_ns) {
+  SIMSLAM_CHECK(!poses.empty());
+  if (poses.size() == 1) return poses.front().T_world_camera;
+  // The segment [i - 1, i] with t_ns < t_i, clamped to the first and last
+  // segments so times outside the trajectory extrapolate.
+  const auto after = std::upper_bound(poses.begin(), poses.end(), t_ns,
+                                      [](int64_t t, const StampedPose& p) { return t < p.t_ns; });
+  const size_t i = std::clamp<size_t>(static_cast<size_t>(after - poses.begin()), 1, poses.size() - 1);
+  const StampedPose& a = poses[i - 1];
+  const StampedPose& b = poses[i];
+  // Exact samples stay bit for bit (slerp at u = 0 or 1 only rounds to them).
+  if (t_ns == a.t_ns) return a.T_world_camera;
+  if (t_ns == b.t_ns) return b.T_world_camera;
+  SIMSLAM_CHECK(b.t_ns > a.t_ns);
+  const double u = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+  return Interpolate(a.T_world_camera, b.T_world_camera, u);
 }
 
 }  // namespace simslam

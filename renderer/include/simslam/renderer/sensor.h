@@ -109,6 +109,12 @@ void ApplyRgbSensorModel(const RgbSensorOptions& options, const CameraModel& cam
 
 // Renders one frame at a pose (a Renderer bound to a camera, or a test stub).
 using RenderFunction = std::function<Frame(const SE3d& T_world_camera)>;
+// The camera pose at fraction u in [0, 1] of a shutter interval, for motion
+// that follows a trajectory rather than the straight path between two poses.
+using PoseAtFunction = std::function<SE3d(double u)>;
+// Renders the frame exposed at fraction u in [0, 1] of a readout interval
+// (a single render, or a motion-blurred one centred there).
+using RenderAtFunction = std::function<Frame(double u)>;
 
 struct MotionBlurOptions {
   int samples = 8;       // sub-frame renders averaged over the shutter interval
@@ -125,6 +131,10 @@ struct MotionBlurOptions {
 // the single render bit for bit.
 Frame RenderMotionBlur(const RenderFunction& render, const SE3d& T_world_camera_open,
                        const SE3d& T_world_camera_close, const MotionBlurOptions& options);
+// The same with the sub-frame poses taken from T_world_camera_at(u): the
+// ground-truth channels are rendered at T_world_camera_at(0.5) exactly.
+Frame RenderMotionBlur(const RenderFunction& render, const PoseAtFunction& T_world_camera_at,
+                       const MotionBlurOptions& options);
 
 struct RollingShutterOptions {
   int time_samples = 8;  // K discrete renders across the readout; rows take the nearest
@@ -139,6 +149,9 @@ struct RollingShutterOptions {
 // is off by at most half a sample spacing, 1 / (2 (K - 1)) of the motion.
 Frame RenderRollingShutter(const RenderFunction& render, const SE3d& T_world_camera_first_row,
                            const SE3d& T_world_camera_last_row, const RollingShutterOptions& options);
+// The same with the K renders made by render_at(u_k), so each may itself be
+// motion-blurred around its readout time.
+Frame RenderRollingShutter(const RenderAtFunction& render_at, const RollingShutterOptions& options);
 
 // --------------------------------------------------------------- depth models
 

@@ -30,9 +30,28 @@ struct OutputOptions {
   bool IsValid(std::string* why) const;
 };
 
+// The RGB camera's shutter in time (config keys sensor.rgb.motion_blur and
+// sensor.rgb.rolling_shutter). Both intervals are centred on the frame's
+// timestamp, so groundtruth.txt holds the pose at mid-exposure and
+// mid-readout; the generator turns times into poses along the sampled
+// trajectory (TrajectoryPoseAt). Ground-truth channels stay a single
+// global-shutter render at the timestamp, like RGB-D cameras whose depth
+// imager has a global shutter beside a rolling-shutter colour sensor.
+struct ShutterOptions {
+  double exposure_time = 0.0;     // s the shutter is open; > 0 renders motion blur; 0 = an instant (off)
+  MotionBlurOptions motion_blur;  // renders averaged over the exposure
+  double readout_time = 0.0;      // s from the first row's read to the last's; > 0 = rolling shutter
+  RollingShutterOptions rolling_shutter;  // renders across the readout; each row takes the nearest
+
+  bool blur() const { return exposure_time > 0.0; }
+  bool rolling() const { return readout_time > 0.0; }
+  bool IsValid(std::string* why) const;
+};
+
 struct SensorOptions {
   SensorModelOptions depth;  // model none = no depth_sensor/ channel
   RgbSensorOptions rgb;      // all off by default: rgb/ is the renderer's image
+  ShutterOptions shutter;    // global shutter, no blur by default
 
   bool depth_enabled() const { return depth.model != "none"; }
   bool rgb_enabled() const {

@@ -34,13 +34,29 @@ struct TourPlan {
   std::vector<int> rooms_visited;          // indices into Scene::rooms, in visiting order
 };
 
+// A spot where a motion model following an earlier plan came closer than
+// the clearance: the next plan keeps extra_margin more margin within radius
+// of it, and only there, so a wider margin cannot close a door elsewhere.
+struct TourKeepOut {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // world x-y
+  double radius = 0.75;                              // m around the spot
+  double extra_margin = 0.05;                        // m on top of clearance + margin (they add up)
+  // false: only the spline keeps the extra margin, by taking back grid
+  // points (A* keeps to the middle of a doorway); for a spot in a door that
+  // the wider grid margin would close.
+  bool grid = true;
+};
+
 // Rooms are ordered depth-first over the door graph from the start room, the
 // nearest door first. The floor is a 2D occupancy grid (free where a sphere
 // of clearance + margin fits at every height of the camera band, inside a room
 // or a doorway); legs between goals are A* paths on it (cost rising near
 // obstacles, so routes keep to the middle), shortened by line of sight, and
 // the spline through them is checked against the mesh, with points of the
-// grid path put back wherever it comes too close.
-TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const TourOptions& options);
+// grid path put back wherever it comes too close. Near keep_out spots the
+// margin grows by their extra_margin, for the grid (unless !grid) and the
+// spline.
+TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const TourOptions& options,
+                  const std::vector<TourKeepOut>& keep_out = {});
 
 }  // namespace simslam

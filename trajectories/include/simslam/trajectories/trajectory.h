@@ -89,4 +89,11 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
                                             const CollisionChecker& checker,
                                             TrajectorySummary* summary = nullptr);
 
+// T_world_camera at any time t_ns of a sampled trajectory (timestamps
+// increasing): a sample's own pose at its timestamp, Interpolate between the
+// two samples around t_ns, and the first or last segment's motion continued
+// (constant velocity) before the start and after the end. For sensor
+// effects that need poses between frames: exposure and readout intervals.
+SE3d TrajectoryPoseAt(const std::vector<StampedPose>& poses, int64_t t_ns);
+
 }  // namespace simslam
