@@ -19,6 +19,8 @@ tracking:
   depth_sigma_m: 0.0012   # depth noise sigma(z) = depth_sigma_m + depth_sigma_growth (z - 0.4)^2
   depth_sigma_growth: 0.0019
   relocalization_attempts: 5
+  max_speed_mps: 3.0       # faster implied motion = a wrong pose (lost)
+  max_angular_speed_dps: 360.0
 keyframes:
   min_tracked_ratio: 0.7
   min_tracked: 120

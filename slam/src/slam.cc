@@ -46,6 +46,9 @@ constexpr int kMinInitialPoints = 60;
 // number of best place-recognition candidates tried.
 constexpr double kDescriptorRatio = 0.8;
 constexpr int kRelocalizationCandidates = 5;
+// Relocalisation has no motion prior to check against, so it asks for more
+// support than tracking (ORB-SLAM's threshold).
+constexpr int kMinRelocalizationInliers = 50;
 // Information of the weak edge that joins a new segment to the previous one:
 // it keeps the graph connected without pulling the segment anywhere.
 constexpr double kSegmentJoinInformation = 1e-6;
@@ -142,6 +145,7 @@ struct SlamSystem::Impl {
     } else {
       std::optional<std::pair<SE3d, Matches>> tracked;
       if (state != TrackingState::kLost) tracked = TrackLocalMap(f, PredictPose());
+      if (tracked && !PlausibleMotion(tracked->first, t_ns)) tracked.reset();
       if (tracked) {
         if (state != TrackingState::kTracking) state = TrackingState::kTracking;
         Accept(t_ns, std::move(f), tracked->first, tracked->second, rgb, depth, &result);
@@ -194,6 +198,17 @@ struct SlamSystem::Impl {
 
   double DepthSigma(double z) const {
     return o.tracking.depth_sigma_m + o.tracking.depth_sigma_growth * (z - 0.4) * (z - 0.4);
+  }
+
+  // Whether the camera could have moved from the last tracked frame to
+  // T_world_camera by t_ns. Periodic textures can make a pose one period
+  // off look as well supported as the right one, and the motion prior then
+  // extrapolates the error frame after frame; a speed limit stops that.
+  bool PlausibleMotion(const SE3d& T_world_camera, int64_t t_ns) const {
+    const double dt = std::max(1e-3, 1e-9 * static_cast<double>(t_ns - last.t_ns));
+    const SE3d step = LastPose().Inverse() * T_world_camera;
+    return step.translation().norm() <= o.tracking.max_speed_mps * dt &&
+           RotationAngle(step.rotation()) <= o.tracking.max_angular_speed_dps * kRadPerDeg * dt;
   }
 
   SE3d LastPose() const { return keyframes[last.ref_keyframe]->T_world_camera * last.T_ref_camera; }
@@ -339,12 +354,12 @@ struct SlamSystem::Impl {
   }
 
   // Motion-only refinement of T_world_camera against fixed map points,
-  // twice, dropping outliers in between; returns the inliers.
+  // `rounds` times, dropping outliers after each; returns the inliers.
   Matches Refine(const Features& f, const Matches& matches, const std::vector<Eigen::Vector3d>& p_world,
-                 SE3d* T_world_camera) const {
+                 int rounds, SE3d* T_world_camera) const {
     Matches current = matches;
     std::vector<Eigen::Vector3d> current_points = p_world;
-    for (int round = 0; round < 2; ++round) {
+    for (int round = 0; round < rounds; ++round) {
       BaProblem problem;
       problem.T_world_camera = {*T_world_camera};
       problem.pose_fixed = {false};
@@ -408,16 +423,13 @@ struct SlamSystem::Impl {
     return SE3d(R_camera_world, t_camera_world).Inverse();
   }
 
-  // PnP RANSAC and refinement of 2D-3D matches; the pose and the inliers
-  // when enough survive.
+  // PnP RANSAC and refinement of 2D-3D matches with the points' positions;
+  // the pose and the inliers when enough survive.
   std::optional<std::pair<SE3d, Matches>> PoseFromMatches(const Features& f, const Matches& matches,
+                                                          const std::vector<Eigen::Vector3d>& p_world,
                                                           const SE3d* guess) const {
-    std::vector<Eigen::Vector3d> p_world;
     std::vector<Eigen::Vector2d> normalized;
-    for (const auto& [kp, pid] : matches) {
-      p_world.push_back(points[pid].p_world);
-      normalized.push_back(f.normalized[kp]);
-    }
+    for (const auto& [kp, pid] : matches) normalized.push_back(f.normalized[kp]);
     std::vector<int> ransac_inliers;
     std::optional<SE3d> T = SolvePnpRansac(p_world, normalized, guess, &ransac_inliers);
     if (!T) return std::nullopt;
@@ -427,7 +439,8 @@ struct SlamSystem::Impl {
       inlier_matches.push_back(matches[i]);
       inlier_points.push_back(p_world[i]);
     }
-    Matches refined = Refine(f, inlier_matches, inlier_points, &*T);
+    // RANSAC removed the outliers already: one round suffices here.
+    Matches refined = Refine(f, inlier_matches, inlier_points, 1, &*T);
     if (static_cast<int>(refined.size()) < o.tracking.min_inliers) return std::nullopt;
     return std::make_pair(*T, std::move(refined));
   }
@@ -442,26 +455,58 @@ struct SlamSystem::Impl {
     if (static_cast<int>(matches.size()) < 2 * o.tracking.min_inliers) {
       matches = SearchByProjection(f, ids, predicted, 3.0 * r);
     }
-    std::optional<std::pair<SE3d, Matches>> tracked = PoseFromMatches(f, matches, &predicted);
+    std::optional<std::pair<SE3d, Matches>> tracked = PoseFromMatches(f, matches, PositionsOf(matches), &predicted);
     if (!tracked) return std::nullopt;
     const Matches more = SearchByProjection(f, ids, tracked->first, 0.5 * r);
     if (more.size() <= tracked->second.size()) return tracked;
-    std::vector<Eigen::Vector3d> p_world;
-    for (const auto& [kp, pid] : more) p_world.push_back(points[pid].p_world);
+    const std::vector<Eigen::Vector3d> p_world = PositionsOf(more);
     SE3d T = tracked->first;
-    Matches refined = Refine(f, more, p_world, &T);
+    Matches refined = Refine(f, more, p_world, 2, &T);
     if (refined.size() < tracked->second.size()) return tracked;
     return std::make_pair(T, std::move(refined));
   }
 
-  // Brute-force descriptor matching of keypoints against map points, with
-  // the ratio test; each map point is taken once.
-  Matches MatchDescriptors(const Features& f, const std::vector<int>& ids) const {
+  std::vector<Eigen::Vector3d> PositionsOf(const Matches& matches) const {
+    std::vector<Eigen::Vector3d> p_world;
+    for (const auto& [kp, pid] : matches) p_world.push_back(points[pid].p_world);
+    return p_world;
+  }
+
+  // A copy of some keyframes' map points, so that matching against them
+  // needs no lock.
+  struct Landmarks {
+    std::vector<int> ids;
+    std::vector<Eigen::Vector3d> p_world;
+    std::vector<Descriptor> descriptors;
+  };
+
+  Landmarks LandmarksOf(const std::vector<int>& keyframe_ids) const {
+    std::vector<int> ids;
+    for (int kf : keyframe_ids) {
+      for (int pid : keyframes[kf]->point_of_keypoint) {
+        if (pid >= 0 && !points[pid].bad) ids.push_back(pid);
+      }
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    Landmarks l;
+    for (int pid : ids) {
+      l.ids.push_back(pid);
+      l.p_world.push_back(points[pid].p_world);
+      l.descriptors.push_back(points[pid].descriptor);
+    }
+    return l;
+  }
+
+  // Brute-force descriptor matching of keypoints against landmarks with the
+  // ratio test (each landmark taken once), then PnP RANSAC and refinement.
+  std::optional<std::pair<SE3d, Matches>> PoseFromLandmarks(const Features& f, const Landmarks& l) const {
+    const std::vector<int>& ids = l.ids;
     std::vector<std::pair<int, int>> best_for_point(ids.size(), {257, -1});  // (distance, keypoint)
     for (int kp = 0; kp < f.size(); ++kp) {
       int best = 256, second = 256, best_i = -1;
       for (size_t i = 0; i < ids.size(); ++i) {
-        const int d = HammingDistance(points[ids[i]].descriptor.data(), f.descriptor(kp));
+        const int d = HammingDistance(l.descriptors[i].data(), f.descriptor(kp));
         if (d < best) {
           second = best;
           best = d;
@@ -473,24 +518,18 @@ struct SlamSystem::Impl {
       if (best_i < 0 || best > o.tracking.max_hamming || best > kDescriptorRatio * second) continue;
       if (best < best_for_point[best_i].first) best_for_point[best_i] = {best, kp};
     }
-    Matches matches;
+    std::vector<std::tuple<int, int, size_t>> found;  // (keypoint, point id, landmark index)
     for (size_t i = 0; i < ids.size(); ++i) {
-      if (best_for_point[i].second >= 0) matches.emplace_back(best_for_point[i].second, ids[i]);
+      if (best_for_point[i].second >= 0) found.emplace_back(best_for_point[i].second, ids[i], i);
     }
-    std::sort(matches.begin(), matches.end());
-    return matches;
-  }
-
-  std::vector<int> PointsOf(const std::vector<int>& keyframe_ids) const {
-    std::vector<int> ids;
-    for (int kf : keyframe_ids) {
-      for (int pid : keyframes[kf]->point_of_keypoint) {
-        if (pid >= 0 && !points[pid].bad) ids.push_back(pid);
-      }
+    std::sort(found.begin(), found.end());
+    Matches matches;
+    std::vector<Eigen::Vector3d> p_world;
+    for (const auto& [kp, pid, i] : found) {
+      matches.emplace_back(kp, pid);
+      p_world.push_back(l.p_world[i]);
     }
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    return ids;
+    return PoseFromMatches(f, matches, p_world, nullptr);
   }
 
   // The keyframe the frame was found at and its pose, by place recognition
@@ -503,10 +542,15 @@ struct SlamSystem::Impl {
       candidates = place.Query(f.descriptors, -1, kRelocalizationCandidates);
     }
     for (const PlaceCandidate& c : candidates) {
-      std::lock_guard lock(mutex);
-      const Matches matches = MatchDescriptors(f, PointsOf({c.keyframe_id}));
-      std::optional<std::pair<SE3d, Matches>> found = PoseFromMatches(f, matches, nullptr);
-      if (found) return std::make_pair(c.keyframe_id, found->first);
+      Landmarks landmarks;
+      {
+        std::lock_guard lock(mutex);
+        landmarks = LandmarksOf({c.keyframe_id});
+      }
+      const std::optional<std::pair<SE3d, Matches>> found = PoseFromLandmarks(f, landmarks);
+      if (found && static_cast<int>(found->second.size()) >= kMinRelocalizationInliers) {
+        return std::make_pair(c.keyframe_id, found->first);
+      }
     }
     return std::nullopt;
   }
@@ -656,14 +700,18 @@ struct SlamSystem::Impl {
   // holds, the pose graph; false when the loop is not accepted.
   bool TryCloseLoop(int current, int candidate, double* optimization_ms) {
     std::unique_lock lock(mutex);
-    const Keyframe& kf = *keyframes[current];
+    // A keyframe's features never change after creation, so the matching
+    // runs unlocked on a copy of the candidate's landmarks.
+    const Keyframe* kf = keyframes[current].get();
     std::vector<int> neighbours;
     for (int id = std::max(0, candidate - 2); id <= std::min(current - 1, candidate + 2); ++id) {
       if (keyframes[id]->segment == keyframes[candidate]->segment) neighbours.push_back(id);
     }
-    const Matches matches = MatchDescriptors(kf.features, PointsOf(neighbours));
-    std::optional<std::pair<SE3d, Matches>> verified = PoseFromMatches(kf.features, matches, nullptr);
+    const Landmarks landmarks = LandmarksOf(neighbours);
+    lock.unlock();
+    std::optional<std::pair<SE3d, Matches>> verified = PoseFromLandmarks(kf->features, landmarks);
     if (!verified || static_cast<int>(verified->second.size()) < o.loop.min_inliers) return false;
+    lock.lock();
     ++loops_detected;
 
     const Clock::time_point t0 = Clock::now();

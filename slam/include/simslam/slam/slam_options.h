@@ -46,6 +46,11 @@ struct TrackingOptions {
   // Relocalisation: frames with features that try to relocalise against the
   // keyframes before a new map segment is started.
   int relocalization_attempts = 5;
+  // A tracked pose that implies moving faster than this since the last
+  // tracked frame is rejected (tracking is lost): hand-held cameras and
+  // indoor robots stay well below 3 m/s and 360 deg/s.
+  double max_speed_mps = 3.0;
+  double max_angular_speed_dps = 360.0;
 
   bool IsValid(std::string* why) const;
 };
