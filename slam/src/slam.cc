@@ -136,6 +136,7 @@ struct SlamSystem::Impl {
     std::unique_lock lock(mutex);
     if (state == TrackingState::kNotInitialized) {
       if (f.WithDepth() >= kMinInitialPoints) {
+        RememberFrame(f, T_world_camera0);
         const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera0, {}, rgb, depth, /*parent=*/-1);
         state = TrackingState::kTracking;
         result.keyframe = true;
@@ -146,6 +147,13 @@ struct SlamSystem::Impl {
       std::optional<std::pair<SE3d, Matches>> tracked;
       if (state != TrackingState::kLost) tracked = TrackLocalMap(f, PredictPose());
       if (tracked && !PlausibleMotion(tracked->first, t_ns)) tracked.reset();
+      if (!tracked && state != TrackingState::kLost) {
+        // The view left the local map (a turn into unmapped space): the
+        // previous frame's keypoints still overlap, and a keyframe here
+        // extends the map into the new view.
+        tracked = TrackPreviousFrame(f, t_ns);
+        if (tracked) force_keyframe = true;
+      }
       if (tracked) {
         if (state != TrackingState::kTracking) state = TrackingState::kTracking;
         Accept(t_ns, std::move(f), tracked->first, tracked->second, rgb, depth, &result);
@@ -177,6 +185,7 @@ struct SlamSystem::Impl {
           // closure between the segments puts it in place.
           const int previous = static_cast<int>(keyframes.size()) - 1;
           ++segment;
+          RememberFrame(f, LastPose());
           const int id = CreateKeyframe(t_ns, std::move(f), LastPose(), {}, rgb, depth, /*parent=*/-1);
           joins.emplace_back(previous, id);
           lost_attempts = 0;
@@ -234,7 +243,8 @@ struct SlamSystem::Impl {
                       inliers < o.keyframes.min_tracked_ratio * ref_best_tracked ||
                       T_ref_camera.translation().norm() > o.keyframes.max_translation_m ||
                       RotationAngle(T_ref_camera.rotation()) > o.keyframes.max_rotation_deg * kRadPerDeg ||
-                      state == TrackingState::kRelocalized;
+                      state == TrackingState::kRelocalized || std::exchange(force_keyframe, false);
+    RememberFrame(f, T_world_camera);
     if (need && f.WithDepth() >= o.tracking.min_inliers) {
       const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb, depth, reference);
       result->keyframe = true;
@@ -244,6 +254,33 @@ struct SlamSystem::Impl {
     }
   }
 
+  // The keypoints with depth of the last tracked frame, as landmarks for
+  // frame-to-frame tracking.
+  void RememberFrame(const Features& f, const SE3d& T_world_camera) {
+    previous = {};
+    for (int i = 0; i < f.size(); ++i) {
+      if (f.depth[i] <= 0.0f) continue;
+      previous.ids.push_back(-1);
+      previous.p_world.push_back(T_world_camera * (f.depth[i] * f.normalized[i].homogeneous()));
+      Descriptor d;
+      std::copy_n(f.descriptor(i), 32, d.begin());
+      previous.descriptors.push_back(d);
+    }
+  }
+
+  // Frame-to-frame tracking against the previous frame, then a local-map
+  // search from that pose for map-point matches (none when the view is new).
+  std::optional<std::pair<SE3d, Matches>> TrackPreviousFrame(const Features& f, int64_t t_ns) const {
+    std::optional<std::pair<SE3d, Matches>> odometry = PoseFromLandmarks(f, previous);
+    if (!odometry || static_cast<int>(odometry->second.size()) < kMinRelocalizationInliers ||
+        !PlausibleMotion(odometry->first, t_ns)) {
+      return std::nullopt;
+    }
+    std::optional<std::pair<SE3d, Matches>> confirmed = TrackLocalMap(f, odometry->first);
+    if (confirmed && PlausibleMotion(confirmed->first, t_ns)) return confirmed;
+    return std::make_pair(odometry->first, Matches{});
+  }
+
   int CreateKeyframe(int64_t t_ns, Features&& f, const SE3d& T_world_camera, const Matches& matches,
                      const ImageRgb8& rgb, const ImageF32& depth, int parent) {
     auto kf = std::make_unique<Keyframe>();
@@ -251,7 +288,10 @@ struct SlamSystem::Impl {
     kf->t_ns = t_ns;
     kf->T_world_camera = T_world_camera;
     kf->features = std::move(f);
-    kf->segment = segment;
+    // A keyframe belongs to its parent's segment (after a relocalisation
+    // into another segment, that one), else to the new segment.
+    kf->segment = parent >= 0 ? keyframes[parent]->segment : segment;
+    if (parent >= 0) segment = kf->segment;
     kf->parent = parent;
     const Features& kf_features = kf->features;
     kf->point_of_keypoint.assign(kf_features.size(), -1);
@@ -532,24 +572,27 @@ struct SlamSystem::Impl {
     return PoseFromMatches(f, matches, p_world, nullptr);
   }
 
-  // The keyframe the frame was found at and its pose, by place recognition
-  // and PnP against that keyframe's points.
+  // The keyframe the frame was found at and its pose, by PnP against the
+  // points of the reference keyframe (a fast turn that outran the motion
+  // prior is found there), then of the place-recognition candidates.
   std::optional<std::pair<int, SE3d>> Relocalize(const Features& f) {
     if (f.size() < o.tracking.min_inliers) return std::nullopt;
-    std::vector<PlaceCandidate> candidates;
+    std::vector<int> candidates = {reference};
     {
       std::lock_guard place_lock(place_mutex);
-      candidates = place.Query(f.descriptors, -1, kRelocalizationCandidates);
+      for (const PlaceCandidate& c : place.Query(f.descriptors, -1, kRelocalizationCandidates)) {
+        if (c.keyframe_id != reference) candidates.push_back(c.keyframe_id);
+      }
     }
-    for (const PlaceCandidate& c : candidates) {
+    for (int id : candidates) {
       Landmarks landmarks;
       {
         std::lock_guard lock(mutex);
-        landmarks = LandmarksOf({c.keyframe_id});
+        landmarks = LandmarksOf({id});
       }
       const std::optional<std::pair<SE3d, Matches>> found = PoseFromLandmarks(f, landmarks);
       if (found && static_cast<int>(found->second.size()) >= kMinRelocalizationInliers) {
-        return std::make_pair(c.keyframe_id, found->first);
+        return std::make_pair(id, found->first);
       }
     }
     return std::nullopt;
@@ -609,7 +652,16 @@ struct SlamSystem::Impl {
       std::vector<PlaceCandidate> candidates;
       {
         std::lock_guard place_lock(place_mutex);
-        candidates = place.DetectLoop(descriptors, job.id);
+        // Keyframes of other map segments are candidates however recent:
+        // joining the segments is what the loop is for, and their ids may
+        // be close to this one's.
+        std::lock_guard lock(mutex);
+        if (!joins.empty()) {
+          for (const PlaceCandidate& c : place.Query(descriptors, -1, kRelocalizationCandidates)) {
+            if (keyframes[c.keyframe_id]->segment != keyframes[job.id]->segment) candidates.push_back(c);
+          }
+        }
+        for (const PlaceCandidate& c : place.DetectLoop(descriptors, job.id)) candidates.push_back(c);
       }
       for (const PlaceCandidate& c : candidates) {
         if (TryCloseLoop(job.id, c.keyframe_id, &optimization_ms)) break;
@@ -848,6 +900,8 @@ struct SlamSystem::Impl {
   int frames_since_keyframe = 0;
   int ref_best_tracked = 0;
   int lost_attempts = 0;
+  bool force_keyframe = false;
+  Landmarks previous;  // the last tracked frame's keypoints with depth
   int segment = 0;
   int relocalizations = 0;
   int frames_seen = 0;

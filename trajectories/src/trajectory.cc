@@ -86,7 +86,9 @@ class Orienter {
  public:
   Orienter(const TrajectoryOptions& options, const CatmullRomPath& path) : options_(options), path_(path) {}
 
-  Eigen::Quaterniond At(double s) {
+  // `dt` is the time since the previous call (0 for the first), for the
+  // look-ahead yaw-rate limit.
+  Eigen::Quaterniond At(double s, double dt) {
     const Eigen::Vector3d p = path_.Position(s);
     double fraction = 0.0;
     const size_t seg = path_.SegmentAt(s, &fraction);
@@ -115,7 +117,16 @@ class Orienter {
     const Eigen::Vector3d d = target - p;
     const double horizontal = d.head<2>().norm();
     // Straight up or down has no heading of its own: keep the last one.
-    if (horizontal > kSamePointM) yaw_ = std::atan2(d.y(), d.x());
+    if (horizontal > kSamePointM) {
+      const double target = std::atan2(d.y(), d.x());
+      if (!has_yaw_) {
+        yaw_ = target;
+        has_yaw_ = true;
+      } else {
+        const double limit = options_.max_yaw_rate * dt;
+        yaw_ += std::clamp(std::remainder(target - yaw_, 2.0 * std::numbers::pi), -limit, limit);
+      }
+    }
     return CameraRotationFromYawPitchRoll(yaw_, std::atan2(d.z(), horizontal), 0.0);
   }
 
@@ -123,6 +134,7 @@ class Orienter {
   const TrajectoryOptions& options_;
   const CatmullRomPath& path_;
   double yaw_ = 0.0;
+  bool has_yaw_ = false;
 };
 
 int64_t FrameTime(const TrajectoryOptions& options, int64_t frame) {
@@ -141,7 +153,7 @@ std::vector<StampedPose> FollowFree(const TrajectoryOptions& options, const Catm
   for (int64_t i = 0; i < frames; ++i) {
     const double t = static_cast<double>(i) / options.rate_hz;
     const double s = profile.ArcLengthAt(t);
-    SE3d T_world_camera(orienter.At(s), path.Position(s));
+    SE3d T_world_camera(orienter.At(s, i == 0 ? 0.0 : 1.0 / options.rate_hz), path.Position(s));
     if (options.motion == MotionModel::kHandheld) T_world_camera = T_world_camera * shake.Offset(t);
     poses.push_back({FrameTime(options, i), T_world_camera});
   }
@@ -256,6 +268,7 @@ bool TrajectoryOptions::IsValid(std::string* why) const {
   if (!(max_acceleration > 0.0)) return fail("max_acceleration must be > 0");
   if (!(camera_height > 0.0)) return fail("camera_height must be > 0");
   if (!(look_ahead > 0.0)) return fail("look_ahead must be > 0");
+  if (!(max_yaw_rate > 0.0)) return fail("max_yaw_rate must be > 0");
   if (type == TrajectoryType::kWaypoints) {
     if (waypoints.size() < 2) return fail("waypoints: need at least 2 waypoints");
     for (size_t i = 0; i + 1 < waypoints.size(); ++i) {

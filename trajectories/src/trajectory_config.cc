@@ -83,7 +83,7 @@ void ParseTour(const ConfigNode& node, TourOptions* tour) {
 
 TrajectoryOptions ParseTrajectoryOptions(const ConfigNode& node) {
   node.ExpectKeys({"type", "rate_hz", "start_time", "seed", "clearance", "max_speed", "max_acceleration",
-                   "camera_height", "waypoints", "orientation", "look_ahead", "look_at", "rotations",
+                   "camera_height", "waypoints", "orientation", "look_ahead", "max_yaw_rate", "look_at", "rotations",
                    "quaternions", "path", "tour", "motion"});
   TrajectoryOptions options;
   options.location = node.Location();
@@ -114,6 +114,7 @@ TrajectoryOptions ParseTrajectoryOptions(const ConfigNode& node) {
   options.max_acceleration = Positive(node, "max_acceleration", options.max_acceleration);
   options.camera_height = Positive(node, "camera_height", options.camera_height);
   options.look_ahead = Positive(node, "look_ahead", options.look_ahead);
+  options.max_yaw_rate = kDegToRad * Positive(node, "max_yaw_rate", options.max_yaw_rate / kDegToRad);
   if (node.Has("motion")) ParseMotion(node["motion"], &options);
 
   if (waypoints) {

@@ -41,6 +41,11 @@ struct TrajectoryOptions {
   std::vector<Eigen::Vector3d> waypoints;
   OrientationMode orientation = OrientationMode::kLookAhead;
   double look_ahead = 0.5;                          // m ahead on the path (kLookAhead)
+  // kLookAhead, free and hand-held: the heading turns at most this fast
+  // (rad/s). Where a tour turns back on itself the look-ahead point jumps
+  // behind the camera; a person turns round in a second or two, not in one
+  // frame (which no tracker could follow). 120 deg/s.
+  double max_yaw_rate = 2.0943951023931953;
   std::vector<Eigen::Vector3d> look_at;             // one target, or one per waypoint (kLookAt)
   std::vector<Eigen::Quaterniond> keyed_rotations;  // q_world_camera per waypoint (kKeyed)
 
