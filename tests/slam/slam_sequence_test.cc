@@ -20,7 +20,8 @@ namespace simslam {
 namespace {
 namespace fs = std::filesystem;
 
-constexpr int kFrames = 240;                  // 8 s at 30 Hz: once round the room and back
+constexpr int kFrames = 240;                  // 8 s at 30 Hz of the tour round the room
+constexpr int kWholeTour = 0;                 // every frame: back at the start
 constexpr double kMaxAteGtDepthM = 0.01;      // the bound with exact depth
 constexpr double kMaxAteSensorDepthM = 0.03;  // and with the Kinect v1 model
 constexpr double kMaxAmeViewM = 0.03;         // view-based AME (all) of map.ply, exact depth
@@ -73,14 +74,17 @@ TEST_F(SlamSequenceTest, KinectDepthAteUnderThreeCentimetres) {
 }
 
 TEST_F(SlamSequenceTest, LoopIsClosedAndLowersTheAte) {
+  // The whole tour (370 frames), which ends where it started; measured: ATE
+  // 12.8 mm without loop closure, 6.0 mm with it.
+  const std::string seq = test::GeneratedSequence(test::HandheldLoopConfig(), kWholeTour);
   RunSlamOptions with_loops;
   RunSlamOptions odometry = with_loops;
   odometry.slam.loop.enabled = false;
-  const RunSlamResult closed = Run(Sequence(), "closed", with_loops);
-  Run(Sequence(), "open", odometry);
+  const RunSlamResult closed = Run(seq, "closed", with_loops);
+  Run(seq, "open", odometry);
   EXPECT_GE(closed.summary.loops_accepted, 1);
-  const double ate_closed = Score(Sequence(), Path("closed")).ate.rmse;
-  const double ate_open = Score(Sequence(), Path("open")).ate.rmse;
+  const double ate_closed = Score(seq, Path("closed")).ate.rmse;
+  const double ate_open = Score(seq, Path("open")).ate.rmse;
   EXPECT_LT(ate_closed, ate_open) << "loop closure should lower the ATE of odometry alone";
 }
 
