@@ -8,12 +8,14 @@
 #include "parse_args.h"
 #include "simslam/core/config.h"
 #include "simslam/core/error.h"
+#include "simslam/core/sequence.h"
 #include "simslam/slam/run_slam.h"
 
 namespace simslam::cli {
 
 void RegisterSlamCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("slam", "Run the RGB-D SLAM on a TUM-layout sequence (docs/slam.md)");
+  auto* cmd = app.add_subcommand(
+      "slam", "Run the RGB-D SLAM on a TUM-layout sequence, or on every sequence of a pair or set (docs/slam.md)");
   struct Args {
     RunSlamOptions options;
     std::string depth = "gt";
@@ -44,14 +46,23 @@ void RegisterSlamCommand(CLI::App& app) {
     if (!(o.depth_scale > 0.0)) throw InputError("--depth-scale: must be > 0");
     if (!o.config_path.empty()) o.slam = ParseSlamOptions(ConfigNode::LoadFile(o.config_path));
     o.progress = !args->quiet;
-    const RunSlamResult r = RunSlam(o);
-    const SlamSummary& s = r.summary;
-    std::printf("%s: %d frames, %d tracked (%.1f %%), %d skipped, %zu keyframes, %d segment(s), "
-                "%d relocalisation(s), loops %d accepted of %d verified, %d map points\n",
-                o.out_dir.c_str(), s.frames, s.tracked_frames,
-                s.frames ? 100.0 * s.tracked_frames / s.frames : 0.0, r.skipped_frames, s.keyframes.size(),
-                s.segments, s.relocalizations, s.loops_accepted, s.loops_detected, s.map_points);
-    std::printf("tracking: median %.1f ms, p95 %.1f ms per frame\n", r.tracking_median_ms, r.tracking_p95_ms);
+    // A pair or a set of pairs runs every sequence into the same relative
+    // folder under RUN_DIR.
+    std::vector<std::string> sequences = FindSequenceFolders(o.seq_dir);
+    if (sequences.empty()) sequences = {""};  // RunSlam says what is missing
+    const std::string seq_root = o.seq_dir, out_root = o.out_dir;
+    for (const std::string& relative : sequences) {
+      o.seq_dir = relative.empty() ? seq_root : seq_root + "/" + relative;
+      o.out_dir = relative.empty() ? out_root : out_root + "/" + relative;
+      const RunSlamResult r = RunSlam(o);
+      const SlamSummary& s = r.summary;
+      std::printf("%s: %d frames, %d tracked (%.1f %%), %d skipped, %zu keyframes, %d segment(s), "
+                  "%d relocalisation(s), loops %d accepted of %d verified, %d map points\n",
+                  o.out_dir.c_str(), s.frames, s.tracked_frames,
+                  s.frames ? 100.0 * s.tracked_frames / s.frames : 0.0, r.skipped_frames, s.keyframes.size(),
+                  s.segments, s.relocalizations, s.loops_accepted, s.loops_detected, s.map_points);
+      std::printf("tracking: median %.1f ms, p95 %.1f ms per frame\n", r.tracking_median_ms, r.tracking_p95_ms);
+    }
   });
 }
 

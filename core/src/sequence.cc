@@ -147,4 +147,29 @@ std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir, const 
   return frames;
 }
 
+bool IsSequenceFolder(const std::string& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(fs::path(dir) / "associations.txt", ec) ||
+         fs::is_regular_file(fs::path(dir) / "rgb.txt", ec);
+}
+
+std::vector<std::string> FindSequenceFolders(const std::string& dir) {
+  if (IsSequenceFolder(dir)) return {""};
+  std::vector<std::string> found;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (!it->is_directory(ec)) continue;
+    const std::string name = it->path().filename().string();
+    if (!name.empty() && name[0] == '.') {
+      it.disable_recursion_pending();
+    } else if (IsSequenceFolder(it->path().string())) {
+      found.push_back(fs::relative(it->path(), dir).generic_string());
+      it.disable_recursion_pending();
+    }
+  }
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
 }  // namespace simslam

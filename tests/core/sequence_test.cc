@@ -49,6 +49,19 @@ TEST_F(SequenceTest, MissingListsAndBadLinesAreOneLineErrors) {
             std::string::npos);
 }
 
+TEST_F(SequenceTest, FindsTheSequencesOfPairsAndSetsOfPairs) {
+  for (const char* seq : {"set_001/second", "set_000/first", "set_000/second", "set_001/first"}) {
+    std::filesystem::create_directories(dir_ / seq);
+    Write(std::string(seq) + "/rgb.txt", "# rgb\n");
+  }
+  std::filesystem::create_directories(dir_ / ".simslam/first");
+  Write(".simslam/first/rgb.txt", "# work folder, not a sequence\n");
+  EXPECT_EQ(FindSequenceFolders(dir_.string()),
+            (std::vector<std::string>{"set_000/first", "set_000/second", "set_001/first", "set_001/second"}));
+  EXPECT_EQ(FindSequenceFolders((dir_ / "set_000/first").string()), std::vector<std::string>{""});
+  EXPECT_TRUE(FindSequenceFolders((dir_ / "nowhere").string()).empty());
+}
+
 TEST_F(SequenceTest, CalibrationReadsOptionalHeightAndRange) {
   const std::string path = Write("calibration.yaml",
                                  "width: 320\nheight: 240\nfx: 160\nfy: 160\ncx: 159.5\ncy: 119.5\n"

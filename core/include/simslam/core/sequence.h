@@ -44,4 +44,11 @@ std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir,
                                               const std::string& depth_list_name = "depth.txt",
                                               double max_difference_s = 0.02);
 
+// Whether `dir` is a sequence folder (it has associations.txt or rgb.txt).
+bool IsSequenceFolder(const std::string& dir);
+// The sequence folders at or below `dir` (a sequence, a pair's first/ and
+// second/, a set of pairs' set_k/first ...), relative to it ("" for `dir`
+// itself), sorted; hidden folders are skipped.
+std::vector<std::string> FindSequenceFolders(const std::string& dir);
+
 }  // namespace simslam
