@@ -11,8 +11,8 @@
 #include <numbers>
 #include <set>
 #include <thread>
+#include <tuple>
 #include <unordered_map>
-#include <unordered_set>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>

@@ -1,5 +1,5 @@
 // The streaming RGB-D SLAM: feed frames with Track(), read the state back;
-// Finish() runs the last optimisation and returns the trajectory. Inside:
+// Finish() lets the mapping catch up and returns the trajectory. Inside:
 // ORB features, frame-to-local-map tracking with PnP RANSAC and motion-only
 // refinement, keyframes, local bundle adjustment (on a second thread), loop
 // closure by place recognition and a pose graph, relocalisation and new map
@@ -78,8 +78,8 @@ class SlamSystem {
   // One frame: RGB and depth_z in metres (0 = no measurement), both of the
   // camera's size (CHECK), timestamps increasing (CHECK).
   TrackResult Track(int64_t t_ns, const ImageRgb8& rgb, const ImageF32& depth_z_m);
-  // Waits for the mapping thread, runs the final pose graph and returns the
-  // result; Track must not be called afterwards.
+  // Lets the mapping thread finish the queued keyframes (local BA, loop
+  // closure) and returns the result; Track must not be called afterwards.
   SlamSummary Finish();
   // After Finish: the dense cloud and the occupancy grid (floor at z = 0 when
   // the camera height was given, else at `floor_z`).
