@@ -29,6 +29,7 @@ echo "== generate: a MAOMaps-like pair of overlapping sequences (configs/demo_pa
 
 echo
 echo "== slam: the RGB-D SLAM on both sequences of the pair, scored by eval"
+echo "   (AME view counts gaps of a 2 cm map at 320x240 against it: docs/slam.md, Known limits)"
 for seq in first second; do
   "$simslam" slam "$out/pair/$seq" --out "$out/slam/$seq" --quiet
   "$simslam" eval run "$out/pair/$seq" "$out/slam/$seq" --out "$out/slam/$seq/report" |
