@@ -15,7 +15,8 @@ namespace simslam::cli {
 
 void RegisterSlamCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "slam", "Run the RGB-D SLAM on a TUM-layout sequence, or on every sequence of a pair or set (docs/slam.md)");
+      "slam",
+      "Run the RGB-D SLAM on a TUM-layout sequence, or on every sequence of a pair or set (docs/slam.md)");
   struct Args {
     RunSlamOptions options;
     std::string depth = "gt";
@@ -36,7 +37,8 @@ void RegisterSlamCommand(CLI::App& app) {
   cmd->add_option("--frames", args->options.max_frames, "process only the first N frames");
   cmd->add_flag("--force", args->options.force, "write into a non-empty folder that is not a SLAM run");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress bar or warnings on stderr");
-  cmd->add_flag("--verbose,-v", args->options.verbose, "one line per frame: tracking state, features, inliers");
+  cmd->add_flag("--verbose,-v", args->options.verbose,
+                "one line per frame: tracking state, features, inliers");
   cmd->callback([args] {
     RunSlamOptions& o = args->options;
     const std::optional<DepthSource> depth = ParseDepthSource(args->depth);
@@ -56,12 +58,14 @@ void RegisterSlamCommand(CLI::App& app) {
       o.out_dir = relative.empty() ? out_root : out_root + "/" + relative;
       const RunSlamResult r = RunSlam(o);
       const SlamSummary& s = r.summary;
-      std::printf("%s: %d frames, %d tracked (%.1f %%), %d skipped, %zu keyframes, %d segment(s), "
-                  "%d relocalisation(s), loops %d accepted of %d verified, %d map points\n",
-                  o.out_dir.c_str(), s.frames, s.tracked_frames,
-                  s.frames ? 100.0 * s.tracked_frames / s.frames : 0.0, r.skipped_frames, s.keyframes.size(),
-                  s.segments, s.relocalizations, s.loops_accepted, s.loops_detected, s.map_points);
-      std::printf("tracking: median %.1f ms, p95 %.1f ms per frame\n", r.tracking_median_ms, r.tracking_p95_ms);
+      std::printf(
+          "%s: %d frames, %d tracked (%.1f %%), %d skipped, %zu keyframes, %d segment(s), "
+          "%d relocalisation(s), loops %d accepted of %d verified, %d map points\n",
+          o.out_dir.c_str(), s.frames, s.tracked_frames, s.frames ? 100.0 * s.tracked_frames / s.frames : 0.0,
+          r.skipped_frames, s.keyframes.size(), s.segments, s.relocalizations, s.loops_accepted,
+          s.loops_detected, s.map_points);
+      std::printf("tracking: median %.1f ms, p95 %.1f ms per frame\n", r.tracking_median_ms,
+                  r.tracking_p95_ms);
     }
   });
 }

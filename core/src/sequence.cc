@@ -100,7 +100,8 @@ SequenceCalibration ReadSequenceCalibration(const std::string& path) {
   return calibration;
 }
 
-std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir, const std::string& associations_name,
+std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir,
+                                              const std::string& associations_name,
                                               const std::string& depth_list_name, double max_difference_s) {
   const fs::path seq(seq_dir);
   std::vector<SequenceFrame> frames;
@@ -110,8 +111,8 @@ std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir, const 
     for (const auto& [line, parts] : DataLines(path)) {
       if (parts.size() != 4) {
         throw InputError(path + ":" + std::to_string(line) +
-                         ": expected 't_rgb rgb_file t_depth depth_file', got " + std::to_string(parts.size()) +
-                         " fields");
+                         ": expected 't_rgb rgb_file t_depth depth_file', got " +
+                         std::to_string(parts.size()) + " fields");
       }
       frames.push_back({ParseStamp(parts[0], path, line), (seq / parts[1]).string(),
                         ParseStamp(parts[2], path, line), (seq / parts[3]).string()});
@@ -143,7 +144,8 @@ std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir, const 
     matches.emplace_back(i, j);
   }
   std::sort(matches.begin(), matches.end());
-  for (const auto& [i, j] : matches) frames.push_back({rgb[i].t_ns, rgb[i].path, depth[j].t_ns, depth[j].path});
+  for (const auto& [i, j] : matches)
+    frames.push_back({rgb[i].t_ns, rgb[i].path, depth[j].t_ns, depth[j].path});
   return frames;
 }
 

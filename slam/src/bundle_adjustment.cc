@@ -14,8 +14,12 @@ namespace {
 template <bool kWithDepth>
 struct ObservationCost {
   ObservationCost(const BaObservation& o, const BaSettings& s)
-      : x(o.normalized.x()), y(o.normalized.y()), depth(o.depth), inverse_depth_sigma(1.0 / o.depth_sigma),
-        fx(s.fx / o.sigma), fy(s.fy / o.sigma) {}
+      : x(o.normalized.x()),
+        y(o.normalized.y()),
+        depth(o.depth),
+        inverse_depth_sigma(1.0 / o.depth_sigma),
+        fx(s.fx / o.sigma),
+        fy(s.fy / o.sigma) {}
 
   template <typename T>
   bool operator()(const T* q_wc, const T* t_wc, const T* p_w, T* r) const {
@@ -68,12 +72,12 @@ std::vector<double> SolveBundleAdjustment(const BaSettings& settings, BaProblem*
   ceres::HuberLoss loss(settings.huber_px);
   ceres::EigenQuaternionManifold quaternion_manifold;
   for (const BaObservation& o : problem->observations) {
-    ceres::CostFunction* cost =
-        o.depth > 0.0
-            ? static_cast<ceres::CostFunction*>(new ceres::AutoDiffCostFunction<ObservationCost<true>, 3, 4, 3, 3>(
-                  new ObservationCost<true>(o, settings)))
-            : new ceres::AutoDiffCostFunction<ObservationCost<false>, 2, 4, 3, 3>(
-                  new ObservationCost<false>(o, settings));
+    ceres::CostFunction* cost = o.depth > 0.0
+                                    ? static_cast<ceres::CostFunction*>(
+                                          new ceres::AutoDiffCostFunction<ObservationCost<true>, 3, 4, 3, 3>(
+                                              new ObservationCost<true>(o, settings)))
+                                    : new ceres::AutoDiffCostFunction<ObservationCost<false>, 2, 4, 3, 3>(
+                                          new ObservationCost<false>(o, settings));
     ceres_problem.AddResidualBlock(cost, &loss, q[o.pose].data(), t[o.pose].data(),
                                    problem->p_world[o.point].data());
   }

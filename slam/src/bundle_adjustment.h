@@ -12,8 +12,8 @@
 namespace simslam::slam_internal {
 
 struct BaObservation {
-  int pose = 0;   // index into BaProblem::T_world_camera
-  int point = 0;  // index into BaProblem::p_world
+  int pose = 0;                // index into BaProblem::T_world_camera
+  int point = 0;               // index into BaProblem::p_world
   Eigen::Vector2d normalized;  // undistorted x/z, y/z of the keypoint
   double depth = 0.0;          // measured depth_z in metres; 0 = no depth
   double depth_sigma = 1.0;    // its standard deviation in metres

@@ -5,7 +5,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-
 #include <opencv2/imgproc.hpp>
 
 namespace simslam::slam_internal {
@@ -57,7 +56,8 @@ FeatureExtractor::FeatureExtractor(const CameraModel& camera, const FeatureOptio
                                    const TrackingOptions& tracking)
     : camera_(camera), options_(features), tracking_(tracking) {
   // Twice the wanted count is detected so the grid can choose among them.
-  orb_ = cv::ORB::create(2 * options_.num_features, static_cast<float>(options_.scale_factor), options_.num_levels,
+  orb_ = cv::ORB::create(2 * options_.num_features, static_cast<float>(options_.scale_factor),
+                         options_.num_levels,
                          /*edgeThreshold=*/19, /*firstLevel=*/0, /*WTA_K=*/2, cv::ORB::HARRIS_SCORE,
                          /*patchSize=*/31, options_.fast_threshold);
   level_scale_.resize(options_.num_levels);

@@ -6,10 +6,9 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
+#include <vector>
 
 #include "simslam/core/camera.h"
 #include "simslam/core/image.h"
@@ -22,8 +21,8 @@ using Descriptor = std::array<uint8_t, 32>;
 int HammingDistance(const uint8_t* a, const uint8_t* b);  // of two 256-bit descriptors
 
 struct Features {
-  std::vector<cv::KeyPoint> keypoints;  // pixel coordinates of level 0, octave set
-  cv::Mat descriptors;                  // CV_8U, one 32-byte row per keypoint
+  std::vector<cv::KeyPoint> keypoints;      // pixel coordinates of level 0, octave set
+  cv::Mat descriptors;                      // CV_8U, one 32-byte row per keypoint
   std::vector<Eigen::Vector2d> normalized;  // undistorted x/z, y/z
   std::vector<float> depth;                 // depth_z in metres; 0 = none usable
 
@@ -42,7 +41,8 @@ struct Features {
 
 class FeatureExtractor {
  public:
-  FeatureExtractor(const CameraModel& camera, const FeatureOptions& features, const TrackingOptions& tracking);
+  FeatureExtractor(const CameraModel& camera, const FeatureOptions& features,
+                   const TrackingOptions& tracking);
   Features Extract(const ImageRgb8& rgb, const ImageF32& depth_z_m) const;
   // Scale of pyramid level `octave` relative to level 0.
   double LevelScale(int octave) const;

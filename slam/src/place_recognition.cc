@@ -133,7 +133,8 @@ struct PlaceDatabase::Impl {
     const int index = static_cast<int>(keyframes.size());
     Keyframe kf;
     kf.id = keyframe_id;
-    const double total = descriptors.empty() ? 1.0 : static_cast<double>(descriptors.rows) * options.num_tables;
+    const double total =
+        descriptors.empty() ? 1.0 : static_cast<double>(descriptors.rows) * options.num_tables;
     for (const WordCount& wc : bag) {
       auto [it, inserted] = word_index.try_emplace(wc.word, static_cast<int>(postings.size()));
       if (inserted) postings.emplace_back();
@@ -221,7 +222,8 @@ struct PlaceDatabase::Impl {
     if (!has_best || static_cast<int>(recent_best.size()) < options.consistency_queries) return {};
     const auto [lo, hi] = std::minmax_element(recent_best.begin(), recent_best.end());
     if (*lo < 0 || *hi - *lo > options.consistency_window) return {};
-    const double threshold = std::max(options.min_score, options.min_relative_score * candidates.front().score);
+    const double threshold =
+        std::max(options.min_score, options.min_relative_score * candidates.front().score);
     std::erase_if(candidates, [threshold](const PlaceCandidate& c) { return c.score < threshold; });
     return candidates;
   }
@@ -236,7 +238,8 @@ struct PlaceDatabase::Impl {
   std::deque<int> recent_best;
 };
 
-PlaceDatabase::PlaceDatabase(const PlaceRecognitionOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+PlaceDatabase::PlaceDatabase(const PlaceRecognitionOptions& options)
+    : impl_(std::make_unique<Impl>(options)) {}
 PlaceDatabase::~PlaceDatabase() = default;
 PlaceDatabase::PlaceDatabase(PlaceDatabase&&) noexcept = default;
 PlaceDatabase& PlaceDatabase::operator=(PlaceDatabase&&) noexcept = default;
@@ -248,7 +251,8 @@ std::vector<PlaceCandidate> PlaceDatabase::Query(const cv::Mat& descriptors, int
   return impl_->Query(descriptors, query_id, max_results);
 }
 
-std::vector<PlaceCandidate> PlaceDatabase::DetectLoop(const cv::Mat& descriptors, int query_id, int max_results) {
+std::vector<PlaceCandidate> PlaceDatabase::DetectLoop(const cv::Mat& descriptors, int query_id,
+                                                      int max_results) {
   return impl_->DetectLoop(descriptors, query_id, max_results);
 }
 

@@ -32,7 +32,9 @@ struct NodeBlocks {
 class RelativePoseCost {
  public:
   RelativePoseCost(const SE3d& T_from_to, const Eigen::Matrix<double, 6, 6>& sqrt_information)
-      : q_from_to_(T_from_to.quaternion()), t_from_to_(T_from_to.translation()), sqrt_information_(sqrt_information) {}
+      : q_from_to_(T_from_to.quaternion()),
+        t_from_to_(T_from_to.translation()),
+        sqrt_information_(sqrt_information) {}
 
   template <typename T>
   bool operator()(const T* q_from_ptr, const T* t_from_ptr, const T* q_to_ptr, const T* t_to_ptr,
@@ -44,7 +46,8 @@ class RelativePoseCost {
     // The manifold keeps the quaternions unit, so the conjugate is the inverse.
     const Eigen::Quaternion<T> q_from_world = q_world_from.conjugate();
     const Eigen::Matrix<T, 3, 1> t_from_to = q_from_world * (t_world_to - t_world_from);
-    const Eigen::Quaternion<T> q_error = q_from_to_.template cast<T>().conjugate() * (q_from_world * q_world_to);
+    const Eigen::Quaternion<T> q_error =
+        q_from_to_.template cast<T>().conjugate() * (q_from_world * q_world_to);
     Eigen::Map<Eigen::Matrix<T, 6, 1>> residual(residual_ptr);
     residual.template head<3>() = t_from_to - t_from_to_.template cast<T>();
     residual.template tail<3>() = T(2.0) * q_error.vec();
@@ -137,7 +140,8 @@ PoseGraphSummary OptimizePoseGraph(const std::vector<PoseGraphEdge>& edges, cons
   ceres::Solve(solver_options, &problem, &ceres_summary);
 
   for (const auto& [id, node] : blocks) {
-    (*T_world_node)[id] = SE3d(Eigen::Map<const Eigen::Quaterniond>(node.q), Eigen::Map<const Eigen::Vector3d>(node.t));
+    (*T_world_node)[id] =
+        SE3d(Eigen::Map<const Eigen::Quaterniond>(node.q), Eigen::Map<const Eigen::Vector3d>(node.t));
   }
   summary.success = ceres_summary.IsSolutionUsable();
   summary.message = ceres_summary.BriefReport();

@@ -54,7 +54,8 @@ void PrepareOutput(const RunSlamOptions& options) {
   if (fs::exists(out, ec)) {
     if (!fs::is_directory(out, ec)) throw InputError(options.out_dir + ": exists and is not a folder");
     if (!fs::is_empty(out, ec) && !fs::exists(out / "run.json", ec) && !options.force) {
-      throw InputError(options.out_dir + ": folder is not empty and holds no SLAM run (run.json); "
+      throw InputError(options.out_dir +
+                       ": folder is not empty and holds no SLAM run (run.json); "
                        "choose another --out or pass --force");
     }
     // run.json is the commit marker: it goes first so that an interrupted
@@ -71,8 +72,8 @@ void WriteKeyframes(const std::string& path, const std::vector<SlamKeyframe>& ke
   for (const SlamKeyframe& k : keyframes) {
     const Eigen::Vector3d t = k.T_world_camera.translation();
     const Eigen::Quaterniond q = k.T_world_camera.quaternion();
-    std::snprintf(line, sizeof(line), "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f %d %d\n", NsToSeconds(k.t_ns), t.x(),
-                  t.y(), t.z(), q.x(), q.y(), q.z(), q.w(), k.id, k.segment);
+    std::snprintf(line, sizeof(line), "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f %d %d\n", NsToSeconds(k.t_ns),
+                  t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w(), k.id, k.segment);
     text += line;
   }
   WriteFileAtomic(path, text);
@@ -95,16 +96,20 @@ std::optional<DepthSource> ParseDepthSource(const std::string& name) {
 
 const char* DepthSourceName(DepthSource source) {
   switch (source) {
-    case DepthSource::kGroundTruth: return "gt";
-    case DepthSource::kSensor: return "sensor";
-    case DepthSource::kMono: return "mono";
+    case DepthSource::kGroundTruth:
+      return "gt";
+    case DepthSource::kSensor:
+      return "sensor";
+    case DepthSource::kMono:
+      return "mono";
   }
   return "?";
 }
 
 RunSlamResult RunSlam(const RunSlamOptions& options) {
   if (options.depth == DepthSource::kMono) {
-    throw InputError("--depth mono: the monocular depth network is not part of simslam yet; use gt or sensor");
+    throw InputError(
+        "--depth mono: the monocular depth network is not part of simslam yet; use gt or sensor");
   }
   const fs::path seq(options.seq_dir);
   std::error_code ec;
@@ -115,15 +120,17 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   if (fs::is_regular_file(seq / "calibration.yaml", ec)) {
     calibration = ReadSequenceCalibration((seq / "calibration.yaml").string());
   } else if (!options.camera) {
-    throw InputError(options.seq_dir + ": no calibration.yaml; give the intrinsics with --camera \"W H fx fy cx cy\"");
+    throw InputError(options.seq_dir +
+                     ": no calibration.yaml; give the intrinsics with --camera \"W H fx fy cx cy\"");
   }
   if (options.camera) calibration.camera = *options.camera;
   const CameraModel& camera = calibration.camera;
 
   const bool sensor = options.depth == DepthSource::kSensor;
   if (sensor && !fs::is_regular_file(seq / "associations_sensor.txt", ec)) {
-    throw InputError(options.seq_dir + ": --depth sensor needs associations_sensor.txt (a dataset generated with "
-                                       "a depth sensor model)");
+    throw InputError(options.seq_dir +
+                     ": --depth sensor needs associations_sensor.txt (a dataset generated with "
+                     "a depth sensor model)");
   }
   std::vector<SequenceFrame> frames =
       ReadSequenceFrames(options.seq_dir, sensor ? "associations_sensor.txt" : "associations.txt",
@@ -222,8 +229,12 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   run["depth"] = DepthSourceName(options.depth);
   run["config"] = options.config_path.empty() ? nlohmann::json() : nlohmann::json(options.config_path);
   run["options"] = SlamOptionsJson(options.slam);
-  run["camera"] = {{"width", camera.width}, {"height", camera.height}, {"fx", camera.fx},
-                   {"fy", camera.fy},       {"cx", camera.cx},         {"cy", camera.cy},
+  run["camera"] = {{"width", camera.width},
+                   {"height", camera.height},
+                   {"fx", camera.fx},
+                   {"fy", camera.fy},
+                   {"cx", camera.cx},
+                   {"cy", camera.cy},
                    {"distortion", DistortionModelName(camera.distortion)}};
   run["frames"] = frames.size();
   run["frames_processed"] = s.frames;

@@ -9,13 +9,12 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <set>
 #include <thread>
 #include <tuple>
 #include <unordered_map>
-
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 
 #include "bundle_adjustment.h"
 #include "features.h"
@@ -25,11 +24,16 @@ namespace simslam {
 
 const char* TrackingStateName(TrackingState state) {
   switch (state) {
-    case TrackingState::kNotInitialized: return "not_initialized";
-    case TrackingState::kTracking: return "tracking";
-    case TrackingState::kRelocalized: return "relocalized";
-    case TrackingState::kNewSegment: return "new_segment";
-    case TrackingState::kLost: return "lost";
+    case TrackingState::kNotInitialized:
+      return "not_initialized";
+    case TrackingState::kTracking:
+      return "tracking";
+    case TrackingState::kRelocalized:
+      return "relocalized";
+    case TrackingState::kNewSegment:
+      return "new_segment";
+    case TrackingState::kLost:
+      return "lost";
   }
   return "?";
 }
@@ -64,7 +68,7 @@ struct MapPoint {
   Eigen::Vector3d p_world;
   Descriptor descriptor;
   int octave = 0;
-  int ref_keyframe = 0;  // moves with this keyframe when a loop corrects the map
+  int ref_keyframe = 0;                           // moves with this keyframe when a loop corrects the map
   std::vector<std::pair<int, int>> observations;  // (keyframe, keypoint)
   bool bad = false;
 };
@@ -180,7 +184,8 @@ struct SlamSystem::Impl {
           last = {last.t_ns, reference, keyframes[reference]->T_world_camera.Inverse() * relocalized->first};
           state = TrackingState::kRelocalized;
           Accept(t_ns, std::move(f), relocalized->first, relocalized->second, rgb, depth, &result);
-        } else if (f.WithDepth() >= kMinInitialPoints && ++lost_attempts > o.tracking.relocalization_attempts) {
+        } else if (f.WithDepth() >= kMinInitialPoints &&
+                   ++lost_attempts > o.tracking.relocalization_attempts) {
           // A new segment where the camera was last seen; the next loop
           // closure between the segments puts it in place.
           const int previous = static_cast<int>(keyframes.size()) - 1;
@@ -230,8 +235,8 @@ struct SlamSystem::Impl {
   }
 
   // A tracked frame: velocity, keyframe decision, record.
-  void Accept(int64_t t_ns, Features&& f, const SE3d& T_world_camera, const Matches& matches, const ImageRgb8& rgb,
-              const ImageF32& depth, TrackResult* result) {
+  void Accept(int64_t t_ns, Features&& f, const SE3d& T_world_camera, const Matches& matches,
+              const ImageRgb8& rgb, const ImageF32& depth, TrackResult* result) {
     velocity = LastPose().Inverse() * T_world_camera;
     const int inliers = static_cast<int>(matches.size());
     result->inliers = inliers;
@@ -408,8 +413,8 @@ struct SlamSystem::Impl {
       for (size_t i = 0; i < current.size(); ++i) {
         const int kp = current[i].first;
         const float z = f.depth[kp];
-        problem.observations.push_back(
-            {0, static_cast<int>(i), f.normalized[kp], z, DepthSigma(z), extractor.LevelScale(f.keypoints[kp].octave)});
+        problem.observations.push_back({0, static_cast<int>(i), f.normalized[kp], z, DepthSigma(z),
+                                        extractor.LevelScale(f.keypoints[kp].octave)});
       }
       BaSettings settings = ba;
       settings.max_iterations = 10;
@@ -495,7 +500,8 @@ struct SlamSystem::Impl {
     if (static_cast<int>(matches.size()) < 2 * o.tracking.min_inliers) {
       matches = SearchByProjection(f, ids, predicted, 3.0 * r);
     }
-    std::optional<std::pair<SE3d, Matches>> tracked = PoseFromMatches(f, matches, PositionsOf(matches), &predicted);
+    std::optional<std::pair<SE3d, Matches>> tracked =
+        PoseFromMatches(f, matches, PositionsOf(matches), &predicted);
     if (!tracked) return std::nullopt;
     const Matches more = SearchByProjection(f, ids, tracked->first, 0.5 * r);
     if (more.size() <= tracked->second.size()) return tracked;
@@ -717,8 +723,8 @@ struct SlamSystem::Impl {
         for (const auto& [kf, kp] : points[pid].observations) {
           const Features& f = keyframes[kf]->features;
           const float z = f.depth[kp];
-          problem.observations.push_back({pose_index.at(kf), point_index.at(pid), f.normalized[kp], z, DepthSigma(z),
-                                          extractor.LevelScale(f.keypoints[kp].octave)});
+          problem.observations.push_back({pose_index.at(kf), point_index.at(pid), f.normalized[kp], z,
+                                          DepthSigma(z), extractor.LevelScale(f.keypoints[kp].octave)});
         }
       }
     }
@@ -819,7 +825,8 @@ struct SlamSystem::Impl {
     for (const auto& [kp, old_pid] : verified->second) {
       const int new_pid = cur.point_of_keypoint[kp];
       if (new_pid == old_pid) continue;
-      if (new_pid >= 0) Replace(new_pid, old_pid);
+      if (new_pid >= 0)
+        Replace(new_pid, old_pid);
       else {
         cur.point_of_keypoint[kp] = old_pid;
         points[old_pid].observations.emplace_back(current, kp);
@@ -868,7 +875,8 @@ struct SlamSystem::Impl {
     s.relocalizations = relocalizations;
     s.loops_detected = loops_detected;
     s.loops_accepted = loops_accepted;
-    s.map_points = static_cast<int>(std::count_if(points.begin(), points.end(), [](const MapPoint& p) { return !p.bad; }));
+    s.map_points = static_cast<int>(
+        std::count_if(points.begin(), points.end(), [](const MapPoint& p) { return !p.bad; }));
     s.times = times;
     s.times.local_ba = mapping_times.local_ba;
     s.times.loop_detection = mapping_times.loop_detection;
@@ -886,7 +894,7 @@ struct SlamSystem::Impl {
   // Map state, guarded by `mutex`.
   std::mutex mutex;
   std::vector<std::unique_ptr<Keyframe>> keyframes;  // id = index
-  std::deque<MapPoint> points;                        // id = index
+  std::deque<MapPoint> points;                       // id = index
   std::vector<FrameRecord> frames;
   std::vector<PoseGraphEdge> loops;
   std::vector<std::pair<int, int>> joins;  // (last keyframe of a segment, first of the next)

@@ -54,7 +54,8 @@ bool TrackingOptions::IsValid(std::string* why) const {
 }
 
 bool KeyframeOptions::IsValid(std::string* why) const {
-  if (!(min_tracked_ratio > 0.0 && min_tracked_ratio < 1.0)) return Fail(why, "min_tracked_ratio must be in (0, 1)");
+  if (!(min_tracked_ratio > 0.0 && min_tracked_ratio < 1.0))
+    return Fail(why, "min_tracked_ratio must be in (0, 1)");
   if (min_tracked < 1) return Fail(why, "min_tracked must be >= 1");
   if (!(max_translation_m > 0.0)) return Fail(why, "max_translation_m must be > 0");
   if (!(max_rotation_deg > 0.0)) return Fail(why, "max_rotation_deg must be > 0");
@@ -90,8 +91,10 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
   const LoopOptions& l = o.loop;
   const DenseMapOptions& m = o.map;
   nlohmann::json j;
-  j["features"] = {{"num_features", f.num_features}, {"num_levels", f.num_levels},
-                   {"scale_factor", f.scale_factor}, {"fast_threshold", f.fast_threshold},
+  j["features"] = {{"num_features", f.num_features},
+                   {"num_levels", f.num_levels},
+                   {"scale_factor", f.scale_factor},
+                   {"fast_threshold", f.fast_threshold},
                    {"grid_cell_px", f.grid_cell_px}};
   j["tracking"] = {{"reprojection_error_px", t.reprojection_error_px},
                    {"min_inliers", t.min_inliers},
@@ -107,26 +110,32 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
                    {"relocalization_attempts", t.relocalization_attempts},
                    {"max_speed_mps", t.max_speed_mps},
                    {"max_angular_speed_dps", t.max_angular_speed_dps}};
-  j["keyframes"] = {{"min_tracked_ratio", k.min_tracked_ratio}, {"min_tracked", k.min_tracked},
-                    {"max_translation_m", k.max_translation_m}, {"max_rotation_deg", k.max_rotation_deg},
+  j["keyframes"] = {{"min_tracked_ratio", k.min_tracked_ratio},
+                    {"min_tracked", k.min_tracked},
+                    {"max_translation_m", k.max_translation_m},
+                    {"max_rotation_deg", k.max_rotation_deg},
                     {"max_frames", k.max_frames}};
-  j["local_ba"] = {{"enabled", b.enabled}, {"window_keyframes", b.window_keyframes},
-                   {"max_iterations", b.max_iterations}, {"huber_px", b.huber_px}, {"threaded", b.threaded}};
-  j["loop"] = {{"enabled", l.enabled},
-               {"min_inliers", l.min_inliers},
-               {"max_residual_m", l.max_residual_m},
-               {"max_residual_deg", l.max_residual_deg},
-               {"place_recognition",
-                {{"num_tables", l.place.num_tables},
-                 {"bits_per_word", l.place.bits_per_word},
-                 {"seed", l.place.seed},
-                 {"exclude_recent", l.place.exclude_recent},
-                 {"min_relative_score", l.place.min_relative_score},
-                 {"min_score", l.place.min_score},
-                 {"consistency_queries", l.place.consistency_queries},
-                 {"consistency_window", l.place.consistency_window}}},
-               {"pose_graph",
-                {{"loop_loss_scale", l.pose_graph.loop_loss_scale}, {"max_iterations", l.pose_graph.max_iterations}}}};
+  j["local_ba"] = {{"enabled", b.enabled},
+                   {"window_keyframes", b.window_keyframes},
+                   {"max_iterations", b.max_iterations},
+                   {"huber_px", b.huber_px},
+                   {"threaded", b.threaded}};
+  j["loop"] = {
+      {"enabled", l.enabled},
+      {"min_inliers", l.min_inliers},
+      {"max_residual_m", l.max_residual_m},
+      {"max_residual_deg", l.max_residual_deg},
+      {"place_recognition",
+       {{"num_tables", l.place.num_tables},
+        {"bits_per_word", l.place.bits_per_word},
+        {"seed", l.place.seed},
+        {"exclude_recent", l.place.exclude_recent},
+        {"min_relative_score", l.place.min_relative_score},
+        {"min_score", l.place.min_score},
+        {"consistency_queries", l.place.consistency_queries},
+        {"consistency_window", l.place.consistency_window}}},
+      {"pose_graph",
+       {{"loop_loss_scale", l.pose_graph.loop_loss_scale}, {"max_iterations", l.pose_graph.max_iterations}}}};
   j["map"] = {{"voxel_size", m.voxel_size},
               {"min_depth", m.min_depth},
               {"max_depth", m.max_depth},
@@ -152,9 +161,9 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     Read(n, "grid_cell_px", &f->grid_cell_px);
   });
   ReadSection(root, "tracking", &o.tracking, [](const ConfigNode& n, TrackingOptions* t) {
-    n.ExpectKeys({"reprojection_error_px", "min_inliers", "ransac_iterations", "search_radius_px", "max_hamming",
-                  "match_ratio", "local_keyframes", "min_depth", "max_depth", "depth_sigma_m", "depth_sigma_growth",
-                  "relocalization_attempts", "max_speed_mps", "max_angular_speed_dps"});
+    n.ExpectKeys({"reprojection_error_px", "min_inliers", "ransac_iterations", "search_radius_px",
+                  "max_hamming", "match_ratio", "local_keyframes", "min_depth", "max_depth", "depth_sigma_m",
+                  "depth_sigma_growth", "relocalization_attempts", "max_speed_mps", "max_angular_speed_dps"});
     Read(n, "reprojection_error_px", &t->reprojection_error_px);
     Read(n, "min_inliers", &t->min_inliers);
     Read(n, "ransac_iterations", &t->ransac_iterations);
@@ -187,8 +196,8 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     Read(n, "threaded", &b->threaded);
   });
   ReadSection(root, "loop", &o.loop, [](const ConfigNode& n, LoopOptions* l) {
-    n.ExpectKeys({"enabled", "min_inliers", "max_residual_m", "max_residual_deg", "place_recognition",
-                  "pose_graph"});
+    n.ExpectKeys(
+        {"enabled", "min_inliers", "max_residual_m", "max_residual_deg", "place_recognition", "pose_graph"});
     Read(n, "enabled", &l->enabled);
     Read(n, "min_inliers", &l->min_inliers);
     Read(n, "max_residual_m", &l->max_residual_m);
@@ -196,8 +205,8 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     if (n.Has("place_recognition")) {
       const ConfigNode p = n["place_recognition"];
       p.ExpectMap();
-      p.ExpectKeys({"num_tables", "bits_per_word", "seed", "exclude_recent", "min_relative_score", "min_score",
-                    "consistency_queries", "consistency_window"});
+      p.ExpectKeys({"num_tables", "bits_per_word", "seed", "exclude_recent", "min_relative_score",
+                    "min_score", "consistency_queries", "consistency_window"});
       PlaceRecognitionOptions& r = l->place;
       Read(p, "num_tables", &r.num_tables);
       Read(p, "bits_per_word", &r.bits_per_word);

@@ -29,7 +29,8 @@ TEST_F(SequenceTest, AssociatesRgbAndDepthListsLikeAssociatePy) {
   // TUM fr1-like stamps: depth runs ahead by 5-15 ms, one depth frame has no
   // RGB partner, one RGB frame is farther than 20 ms from any depth.
   Write("rgb.txt", "# rgb\n10.000 rgb/0.png\n10.033 rgb/1.png\n10.066 rgb/2.png\n10.200 rgb/3.png\n");
-  Write("depth.txt", "# depth\n9.990 depth/0.png\n10.028 depth/1.png\n10.040 depth/x.png\n10.070 depth/2.png\n");
+  Write("depth.txt",
+        "# depth\n9.990 depth/0.png\n10.028 depth/1.png\n10.040 depth/x.png\n10.070 depth/2.png\n");
   const std::vector<SequenceFrame> frames = ReadSequenceFrames(dir_.string());
   ASSERT_EQ(frames.size(), 3u);
   EXPECT_EQ(frames[0].depth_path, (dir_ / "depth/0.png").string());
@@ -39,14 +40,16 @@ TEST_F(SequenceTest, AssociatesRgbAndDepthListsLikeAssociatePy) {
 }
 
 TEST_F(SequenceTest, MissingListsAndBadLinesAreOneLineErrors) {
-  EXPECT_NE(test::InputErrorMessage([&] { ReadSequenceFrames(dir_.string()); }).find("not a TUM RGB-D sequence"),
-            std::string::npos);
+  EXPECT_NE(
+      test::InputErrorMessage([&] { ReadSequenceFrames(dir_.string()); }).find("not a TUM RGB-D sequence"),
+      std::string::npos);
   Write("associations.txt", "1.0 rgb/a.png 1.0\n");
   EXPECT_NE(test::InputErrorMessage([&] { ReadSequenceFrames(dir_.string()); }).find("associations.txt:1:"),
             std::string::npos);
   Write("associations.txt", "one rgb/a.png 1.0 depth/a.png\n");
-  EXPECT_NE(test::InputErrorMessage([&] { ReadSequenceFrames(dir_.string()); }).find("'one' is not a timestamp"),
-            std::string::npos);
+  EXPECT_NE(
+      test::InputErrorMessage([&] { ReadSequenceFrames(dir_.string()); }).find("'one' is not a timestamp"),
+      std::string::npos);
 }
 
 TEST_F(SequenceTest, FindsTheSequencesOfPairsAndSetsOfPairs) {
@@ -71,9 +74,11 @@ TEST_F(SequenceTest, CalibrationReadsOptionalHeightAndRange) {
   EXPECT_DOUBLE_EQ(c.camera_height_m.value(), 0.55);
   EXPECT_DOUBLE_EQ(c.max_range_m.value(), 4.5);
   EXPECT_DOUBLE_EQ(c.depth_scale, 5000.0);
-  Write("calibration.yaml", "width: 320\nheight: 240\nfx: 160\nfy: 160\ncx: 159.5\ncy: 119.5\ncamera_height: -1\n");
-  EXPECT_NE(test::InputErrorMessage([&] { ReadSequenceCalibration(path); }).find(":7: camera_height: must be > 0"),
-            std::string::npos);
+  Write("calibration.yaml",
+        "width: 320\nheight: 240\nfx: 160\nfy: 160\ncx: 159.5\ncy: 119.5\ncamera_height: -1\n");
+  EXPECT_NE(
+      test::InputErrorMessage([&] { ReadSequenceCalibration(path); }).find(":7: camera_height: must be > 0"),
+      std::string::npos);
 }
 
 }  // namespace

@@ -251,8 +251,9 @@ TEST(PlaceRecognitionOptions, IsValidRejectsBadOptions) {
 
   PlaceRecognitionOptions bad;
   bad.num_tables = 0;
-  EXPECT_NE(test::InputErrorMessage([&] { PlaceDatabase database(bad); }).find("place_recognition.num_tables"),
-            std::string::npos);
+  EXPECT_NE(
+      test::InputErrorMessage([&] { PlaceDatabase database(bad); }).find("place_recognition.num_tables"),
+      std::string::npos);
 }
 
 // 1000 keyframes of 500 descriptors, the size the query time is quoted for:
@@ -272,9 +273,10 @@ TEST(PlaceDatabase, RanksRevisitFirstAmongThousandKeyframes) {
   std::vector<PlaceCandidate> candidates;
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < kRepeats; ++i) candidates = database.Query(query, kKeyframes + 100, 3);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::printf("query over %d keyframes x %d descriptors (%zu words): %.3f ms\n", kKeyframes, kDescriptorsPerPlace,
-              database.word_count(), ms / kRepeats);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::printf("query over %d keyframes x %d descriptors (%zu words): %.3f ms\n", kKeyframes,
+              kDescriptorsPerPlace, database.word_count(), ms / kRepeats);
   ASSERT_FALSE(candidates.empty());
   EXPECT_EQ(candidates[0].keyframe_id, 500);
 }

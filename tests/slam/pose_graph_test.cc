@@ -31,7 +31,9 @@ constexpr int kPerSide = 5;
 constexpr int kSquareNodes = 4 * kPerSide;
 constexpr double kSideM = 4.0;
 
-Eigen::Quaterniond Yaw(double angle) { return Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ())); }
+Eigen::Quaterniond Yaw(double angle) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()));
+}
 
 // Poses walking a kSideM square, turning 90 degrees at each corner, with a
 // gentle height wave so the problem is not planar.
@@ -73,14 +75,16 @@ double PositionRmse(const std::map<int, SE3d>& estimate, const std::vector<SE3d>
 
 double MaxPositionError(const std::map<int, SE3d>& estimate, const std::vector<SE3d>& truth) {
   double worst = 0.0;
-  for (const auto& [id, T] : estimate) worst = std::max(worst, (T.translation() - truth[id].translation()).norm());
+  for (const auto& [id, T] : estimate)
+    worst = std::max(worst, (T.translation() - truth[id].translation()).norm());
   return worst;
 }
 
 // Chains the measured odometry from node 0 at its true pose: dead reckoning.
 std::map<int, SE3d> DeadReckoning(const std::vector<PoseGraphEdge>& odometry, const SE3d& T_world_first) {
   std::map<int, SE3d> T_world_node{{0, T_world_first}};
-  for (const PoseGraphEdge& edge : odometry) T_world_node[edge.to] = T_world_node.at(edge.from) * edge.T_from_to;
+  for (const PoseGraphEdge& edge : odometry)
+    T_world_node[edge.to] = T_world_node.at(edge.from) * edge.T_from_to;
   return T_world_node;
 }
 
@@ -97,7 +101,8 @@ TEST(OptimizePoseGraph, LoopEdgeRemovesMostOfAKnownDrift) {
   edges.push_back(Edge(truth, kSquareNodes - 1, 0, true));  // exact loop closure
 
   const double rmse_before = PositionRmse(T_world_node, truth);
-  const SE3d loop_before = edges.back().T_from_to.Inverse() * T_world_node.at(kSquareNodes - 1).Inverse() * truth[0];
+  const SE3d loop_before =
+      edges.back().T_from_to.Inverse() * T_world_node.at(kSquareNodes - 1).Inverse() * truth[0];
   const PoseGraphSummary summary = OptimizePoseGraph(edges, {0}, PoseGraphOptions{}, &T_world_node);
   ASSERT_TRUE(summary.success) << summary.message;
   const double rmse_after = PositionRmse(T_world_node, truth);
@@ -113,7 +118,8 @@ TEST(OptimizePoseGraph, LoopEdgeRemovesMostOfAKnownDrift) {
   const double drift_m = drift.translation().norm();
   const double drift_rad = RotationAngle(drift.rotation());
   for (int e = 0; e + 1 < kSquareNodes; ++e) {
-    EXPECT_NEAR(summary.edge_errors[e].rotation_rad, drift_rad, kDriftRecoveryRelTol * drift_rad) << "edge " << e;
+    EXPECT_NEAR(summary.edge_errors[e].rotation_rad, drift_rad, kDriftRecoveryRelTol * drift_rad)
+        << "edge " << e;
     EXPECT_LT(summary.edge_errors[e].translation_m, 0.1 * drift_m) << "edge " << e;
   }
   // The loop had 0.56 m and 0.19 rad of error before; it closes to 0.7 mm
@@ -137,7 +143,8 @@ TEST(OptimizePoseGraph, ExactChainComesOutExact) {
   ASSERT_TRUE(summary.success) << summary.message;
   for (int i = 0; i < kSquareNodes; ++i) {
     EXPECT_LT((T_world_node[i].translation() - truth[i].translation()).norm(), kExactPoseToleranceM) << i;
-    EXPECT_LT(AngleBetween(T_world_node[i].quaternion(), truth[i].quaternion()), kExactAngleToleranceRad) << i;
+    EXPECT_LT(AngleBetween(T_world_node[i].quaternion(), truth[i].quaternion()), kExactAngleToleranceRad)
+        << i;
   }
   for (const PoseGraphEdgeError& error : summary.edge_errors) {
     EXPECT_LT(error.translation_m, kExactPoseToleranceM);
@@ -204,7 +211,8 @@ TEST(OptimizePoseGraph, FixedNodesDoNotMove) {
   for (int i = 0; i + 1 < kSquareNodes; ++i) edges.push_back(Edge(truth, i, i + 1, false));
   std::map<int, SE3d> T_world_node = AsMap(truth);
   // Node 10 is fixed 0.5 m and 0.2 rad away from where its edges want it.
-  T_world_node[10] = SE3d(Yaw(0.2) * truth[10].quaternion(), truth[10].translation() + Eigen::Vector3d(0.5, 0, 0));
+  T_world_node[10] =
+      SE3d(Yaw(0.2) * truth[10].quaternion(), truth[10].translation() + Eigen::Vector3d(0.5, 0, 0));
   // A node no edge touches stays as it is too.
   T_world_node[99] = SE3d(Yaw(1.0), Eigen::Vector3d(1, 2, 3));
   const std::map<int, SE3d> before = T_world_node;

@@ -125,16 +125,19 @@ TEST_F(SlamInputTest, RunStoppingErrorsAreOneLine) {
   EXPECT_FALSE(fs::exists(Path("run/run.json")));
 
   const std::string config = Write("slam.yaml", "tracking:\n  min_inliers: 3\n");
-  EXPECT_NE(test::InputErrorMessage([&] { ParseSlamOptions(ConfigNode::LoadFile(config)); })
-                .find("slam.yaml:2: tracking: min_inliers must be >= 6"),
+  EXPECT_NE(test::InputErrorMessage([&] {
+              ParseSlamOptions(ConfigNode::LoadFile(config));
+            }).find("slam.yaml:2: tracking: min_inliers must be >= 6"),
             std::string::npos);
   Write("slam.yaml", "tracking:\n  min_inlier: 30\n");
-  EXPECT_NE(test::InputErrorMessage([&] { ParseSlamOptions(ConfigNode::LoadFile(config)); }).find("min_inlier"),
-            std::string::npos);
+  EXPECT_NE(
+      test::InputErrorMessage([&] { ParseSlamOptions(ConfigNode::LoadFile(config)); }).find("min_inlier"),
+      std::string::npos);
 }
 
 TEST(SlamOptionsTest, ShippedDefaultConfigEqualsTheBuiltInDefaults) {
-  const SlamOptions file = ParseSlamOptions(ConfigNode::LoadFile(SIMSLAM_SOURCE_DIR "/configs/slam/default.yaml"));
+  const SlamOptions file =
+      ParseSlamOptions(ConfigNode::LoadFile(SIMSLAM_SOURCE_DIR "/configs/slam/default.yaml"));
   EXPECT_EQ(SlamOptionsJson(file).dump(2), SlamOptionsJson(SlamOptions{}).dump(2));
 }
 

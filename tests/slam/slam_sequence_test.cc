@@ -45,8 +45,8 @@ class SlamSequenceTest : public test::TempDirTest {
   }
 
   static TrajectoryEvalResult Score(const std::string& seq, const std::string& run) {
-    return EvaluateTrajectory(ReadTumTrajectory(seq + "/groundtruth.txt"), ReadTumTrajectory(run + "/trajectory.txt"),
-                              TrajectoryEvalOptions{});
+    return EvaluateTrajectory(ReadTumTrajectory(seq + "/groundtruth.txt"),
+                              ReadTumTrajectory(run + "/trajectory.txt"), TrajectoryEvalOptions{});
   }
 };
 

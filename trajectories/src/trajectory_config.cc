@@ -83,8 +83,8 @@ void ParseTour(const ConfigNode& node, TourOptions* tour) {
 
 TrajectoryOptions ParseTrajectoryOptions(const ConfigNode& node) {
   node.ExpectKeys({"type", "rate_hz", "start_time", "seed", "clearance", "max_speed", "max_acceleration",
-                   "camera_height", "waypoints", "orientation", "look_ahead", "max_yaw_rate", "look_at", "rotations",
-                   "quaternions", "path", "tour", "motion"});
+                   "camera_height", "waypoints", "orientation", "look_ahead", "max_yaw_rate", "look_at",
+                   "rotations", "quaternions", "path", "tour", "motion"});
   TrajectoryOptions options;
   options.location = node.Location();
   options.key = node.path().empty() ? "trajectory" : node.path();

@@ -17,8 +17,8 @@ namespace simslam {
 // ignored.
 struct SequenceCalibration {
   CameraModel camera;
-  double depth_scale = 5000.0;           // depth/<t>.png units per metre
-  std::optional<double> max_range_m;     // `max_range`, when the file gives the sensor's range
+  double depth_scale = 5000.0;            // depth/<t>.png units per metre
+  std::optional<double> max_range_m;      // `max_range`, when the file gives the sensor's range
   std::optional<double> camera_height_m;  // `camera_height` above the floor, when known
 };
 

@@ -24,7 +24,7 @@ struct DenseMapOptions {
   // Pixels whose depth differs from a neighbour's by more than this fraction
   // are silhouettes and stay out of the map (on a wall at 2 m seen at 60 deg
   // the step between pixels is ~1 %, so surfaces stay).
-  double max_edge_step = 0.03;      // every n-th pixel per row and column enters the map
+  double max_edge_step = 0.03;  // every n-th pixel per row and column enters the map
   // Grid: world z is up (the SLAM's world is gravity-aligned, see slam.h).
   double grid_resolution = 0.05;  // m per cell, as the GT grid
   // Obstacles are map points with z in [floor_z + min, floor_z + max]; the

@@ -40,7 +40,7 @@ struct TrajectoryOptions {
   // kWaypoints: the path, joined by a centripetal Catmull-Rom spline.
   std::vector<Eigen::Vector3d> waypoints;
   OrientationMode orientation = OrientationMode::kLookAhead;
-  double look_ahead = 0.5;                          // m ahead on the path (kLookAhead)
+  double look_ahead = 0.5;  // m ahead on the path (kLookAhead)
   // kLookAhead, free and hand-held: the heading turns at most this fast
   // (rad/s). Where a tour turns back on itself the look-ahead point jumps
   // behind the camera; a person turns round in a second or two, not in one
