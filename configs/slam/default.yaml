@@ -5,6 +5,7 @@ features:
   num_levels: 8
   scale_factor: 1.2
   fast_threshold: 12
+  min_fast_threshold: 5    # a second detection at this threshold when a frame has few corners
   grid_cell_px: 40        # keypoints are spread over cells of this size
 tracking:
   reprojection_error_px: 2.0

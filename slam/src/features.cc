@@ -56,10 +56,11 @@ FeatureExtractor::FeatureExtractor(const CameraModel& camera, const FeatureOptio
                                    const TrackingOptions& tracking)
     : camera_(camera), options_(features), tracking_(tracking) {
   // Twice the wanted count is detected so the grid can choose among them.
-  orb_ = cv::ORB::create(2 * options_.num_features, static_cast<float>(options_.scale_factor),
-                         options_.num_levels,
-                         /*edgeThreshold=*/19, /*firstLevel=*/0, /*WTA_K=*/2, cv::ORB::HARRIS_SCORE,
-                         /*patchSize=*/31, options_.fast_threshold);
+  for (const int threshold : {options_.fast_threshold, options_.min_fast_threshold}) {
+    orb_.push_back(cv::ORB::create(2 * options_.num_features, static_cast<float>(options_.scale_factor),
+                                   options_.num_levels, /*edgeThreshold=*/19, /*firstLevel=*/0, /*WTA_K=*/2,
+                                   cv::ORB::HARRIS_SCORE, /*patchSize=*/31, threshold));
+  }
   level_scale_.resize(options_.num_levels);
   for (int i = 0; i < options_.num_levels; ++i) level_scale_[i] = std::pow(options_.scale_factor, i);
 }
@@ -74,7 +75,8 @@ Features FeatureExtractor::Extract(const ImageRgb8& rgb, const ImageF32& depth_z
   cv::cvtColor(color, gray, cv::COLOR_RGB2GRAY);
 
   std::vector<cv::KeyPoint> detected;
-  orb_->detect(gray, detected);
+  orb_[0]->detect(gray, detected);
+  if (static_cast<int>(detected.size()) < options_.num_features) orb_[1]->detect(gray, detected);
   // Grid bucketing: each cell keeps its strongest corners first, then the
   // rest fill up by response, so texture-rich spots cannot take everything.
   const int cell = options_.grid_cell_px;
@@ -94,7 +96,7 @@ Features FeatureExtractor::Extract(const ImageRgb8& rgb, const ImageF32& depth_z
   }
 
   Features f;
-  orb_->compute(gray, chosen, f.descriptors);
+  orb_[0]->compute(gray, chosen, f.descriptors);
   f.keypoints = std::move(chosen);
   const int n = f.size();
   // FAST corners sit on whole pixels of their level; sub-pixel refinement on

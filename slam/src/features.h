@@ -51,7 +51,7 @@ class FeatureExtractor {
   CameraModel camera_;
   FeatureOptions options_;
   TrackingOptions tracking_;
-  cv::Ptr<cv::ORB> orb_;
+  std::vector<cv::Ptr<cv::ORB>> orb_;  // at fast_threshold, then at min_fast_threshold
   std::vector<double> level_scale_;
 };
 

@@ -32,6 +32,9 @@ bool FeatureOptions::IsValid(std::string* why) const {
   if (num_levels < 1 || num_levels > 12) return Fail(why, "num_levels must be in [1, 12]");
   if (!(scale_factor > 1.0 && scale_factor <= 2.0)) return Fail(why, "scale_factor must be in (1, 2]");
   if (fast_threshold < 1 || fast_threshold > 100) return Fail(why, "fast_threshold must be in [1, 100]");
+  if (min_fast_threshold < 1 || min_fast_threshold > fast_threshold) {
+    return Fail(why, "min_fast_threshold must be in [1, fast_threshold]");
+  }
   if (grid_cell_px < 8) return Fail(why, "grid_cell_px must be >= 8");
   return true;
 }
@@ -95,6 +98,7 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
                    {"num_levels", f.num_levels},
                    {"scale_factor", f.scale_factor},
                    {"fast_threshold", f.fast_threshold},
+                   {"min_fast_threshold", f.min_fast_threshold},
                    {"grid_cell_px", f.grid_cell_px}};
   j["tracking"] = {{"reprojection_error_px", t.reprojection_error_px},
                    {"min_inliers", t.min_inliers},
@@ -153,11 +157,13 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
   root.ExpectKeys({"features", "tracking", "keyframes", "local_ba", "loop", "map"});
   SlamOptions o;
   ReadSection(root, "features", &o.features, [](const ConfigNode& n, FeatureOptions* f) {
-    n.ExpectKeys({"num_features", "num_levels", "scale_factor", "fast_threshold", "grid_cell_px"});
+    n.ExpectKeys({"num_features", "num_levels", "scale_factor", "fast_threshold", "min_fast_threshold",
+                  "grid_cell_px"});
     Read(n, "num_features", &f->num_features);
     Read(n, "num_levels", &f->num_levels);
     Read(n, "scale_factor", &f->scale_factor);
     Read(n, "fast_threshold", &f->fast_threshold);
+    Read(n, "min_fast_threshold", &f->min_fast_threshold);
     Read(n, "grid_cell_px", &f->grid_cell_px);
   });
   ReadSection(root, "tracking", &o.tracking, [](const ConfigNode& n, TrackingOptions* t) {

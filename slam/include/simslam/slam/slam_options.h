@@ -18,6 +18,9 @@ struct FeatureOptions {
   int num_levels = 8;         // pyramid levels
   double scale_factor = 1.2;  // between pyramid levels
   int fast_threshold = 12;    // FAST corner threshold; low so dim rendered rooms still give corners
+  // A frame with fewer than num_features corners is detected again at this
+  // threshold (ORB-SLAM's minThFAST): plain walls still give a few.
+  int min_fast_threshold = 5;
   // Keypoints are spread over a grid of cells of this size (px) so that a
   // textured poster does not take all the features.
   int grid_cell_px = 40;
