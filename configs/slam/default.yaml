@@ -39,6 +39,10 @@ loop:
   min_inliers: 40
   max_residual_m: 0.10
   max_residual_deg: 5.0
+  max_drift_m: 0.10        # a loop may correct the odometry by at most this
+  max_drift_ratio: 0.05    # + this fraction of the path between its keyframes
+  max_drift_deg: 3.0
+  max_drift_deg_per_m: 1.0
   place_recognition:
     num_tables: 4
     bits_per_word: 16

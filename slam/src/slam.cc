@@ -780,6 +780,7 @@ struct SlamSystem::Impl {
     loop_edge.T_from_to = keyframes[candidate]->T_world_camera.Inverse() * T_world_loop;
     loop_edge.information = EdgeInformation();
     loop_edge.is_loop = true;
+    if (!WithinDrift(candidate, current, loop_edge.T_from_to)) return false;
 
     std::map<int, SE3d> T_world_node;
     std::vector<PoseGraphEdge> edges;
@@ -840,6 +841,29 @@ struct SlamSystem::Impl {
       if (segment == new_segment) segment = old_segment;
     }
     return true;
+  }
+
+  // Whether a loop within one segment corrects the odometry by no more than
+  // it can have drifted over the path between the two keyframes. Repeated
+  // furniture and textures in other rooms pass geometric verification, and
+  // in a long graph such a loop's own residual after optimisation is small
+  // (the error spreads over hundreds of odometry edges), so the check comes
+  // before the optimisation. Loops between segments are exempt: their
+  // relation is unknown.
+  bool WithinDrift(int candidate, int current, const SE3d& T_candidate_current) const {
+    if (keyframes[candidate]->segment != keyframes[current]->segment) return true;
+    double path_m = 0.0;
+    for (int id = candidate + 1; id <= current; ++id) {
+      path_m +=
+          (keyframes[id]->T_world_camera.translation() - keyframes[id - 1]->T_world_camera.translation())
+              .norm();
+    }
+    const SE3d correction =
+        (keyframes[candidate]->T_world_camera.Inverse() * keyframes[current]->T_world_camera).Inverse() *
+        T_candidate_current;
+    return correction.translation().norm() <= o.loop.max_drift_m + o.loop.max_drift_ratio * path_m &&
+           RotationAngle(correction.rotation()) <=
+               (o.loop.max_drift_deg + o.loop.max_drift_deg_per_m * path_m) * kRadPerDeg;
   }
 
   // Map point `from` is a duplicate of `to`: its observations move over.

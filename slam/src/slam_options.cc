@@ -78,6 +78,9 @@ bool LoopOptions::IsValid(std::string* why) const {
   if (min_inliers < 12) return Fail(why, "min_inliers must be >= 12");
   if (!(max_residual_m > 0.0)) return Fail(why, "max_residual_m must be > 0");
   if (!(max_residual_deg > 0.0)) return Fail(why, "max_residual_deg must be > 0");
+  if (!(max_drift_m >= 0.0 && max_drift_ratio >= 0.0 && max_drift_deg >= 0.0 && max_drift_deg_per_m >= 0.0)) {
+    return Fail(why, "max_drift_m, max_drift_ratio, max_drift_deg and max_drift_deg_per_m must be >= 0");
+  }
   return true;
 }
 
@@ -129,6 +132,10 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
       {"min_inliers", l.min_inliers},
       {"max_residual_m", l.max_residual_m},
       {"max_residual_deg", l.max_residual_deg},
+      {"max_drift_m", l.max_drift_m},
+      {"max_drift_ratio", l.max_drift_ratio},
+      {"max_drift_deg", l.max_drift_deg},
+      {"max_drift_deg_per_m", l.max_drift_deg_per_m},
       {"place_recognition",
        {{"num_tables", l.place.num_tables},
         {"bits_per_word", l.place.bits_per_word},
@@ -202,12 +209,17 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     Read(n, "threaded", &b->threaded);
   });
   ReadSection(root, "loop", &o.loop, [](const ConfigNode& n, LoopOptions* l) {
-    n.ExpectKeys(
-        {"enabled", "min_inliers", "max_residual_m", "max_residual_deg", "place_recognition", "pose_graph"});
+    n.ExpectKeys({"enabled", "min_inliers", "max_residual_m", "max_residual_deg", "max_drift_m",
+                  "max_drift_ratio", "max_drift_deg", "max_drift_deg_per_m", "place_recognition",
+                  "pose_graph"});
     Read(n, "enabled", &l->enabled);
     Read(n, "min_inliers", &l->min_inliers);
     Read(n, "max_residual_m", &l->max_residual_m);
     Read(n, "max_residual_deg", &l->max_residual_deg);
+    Read(n, "max_drift_m", &l->max_drift_m);
+    Read(n, "max_drift_ratio", &l->max_drift_ratio);
+    Read(n, "max_drift_deg", &l->max_drift_deg);
+    Read(n, "max_drift_deg_per_m", &l->max_drift_deg_per_m);
     if (n.Has("place_recognition")) {
       const ConfigNode p = n["place_recognition"];
       p.ExpectMap();

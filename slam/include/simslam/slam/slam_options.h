@@ -90,6 +90,15 @@ struct LoopOptions {
   // rejected (the graph is restored): it did not fit the rest.
   double max_residual_m = 0.10;
   double max_residual_deg = 5.0;
+  // A loop in one map segment may correct the odometry by at most
+  // max_drift_m + max_drift_ratio * (path length between the keyframes),
+  // and max_drift_deg + max_drift_deg_per_m * (that length): RGB-D odometry
+  // drifts ~1 % and ~0.5 deg/m, so wrong loops (another room with the same
+  // furniture) that ask for metres are refused.
+  double max_drift_m = 0.10;
+  double max_drift_ratio = 0.05;
+  double max_drift_deg = 3.0;
+  double max_drift_deg_per_m = 1.0;
   PoseGraphOptions pose_graph;
 
   bool IsValid(std::string* why) const;
