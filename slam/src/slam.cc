@@ -658,16 +658,7 @@ struct SlamSystem::Impl {
       std::vector<PlaceCandidate> candidates;
       {
         std::lock_guard place_lock(place_mutex);
-        // Keyframes of other map segments are candidates however recent:
-        // joining the segments is what the loop is for, and their ids may
-        // be close to this one's.
-        std::lock_guard lock(mutex);
-        if (!joins.empty()) {
-          for (const PlaceCandidate& c : place.Query(descriptors, -1, kRelocalizationCandidates)) {
-            if (keyframes[c.keyframe_id]->segment != keyframes[job.id]->segment) candidates.push_back(c);
-          }
-        }
-        for (const PlaceCandidate& c : place.DetectLoop(descriptors, job.id)) candidates.push_back(c);
+        candidates = place.DetectLoop(descriptors, job.id);
       }
       for (const PlaceCandidate& c : candidates) {
         if (TryCloseLoop(job.id, c.keyframe_id, &optimization_ms)) break;
