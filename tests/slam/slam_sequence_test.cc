@@ -74,10 +74,13 @@ TEST_F(SlamSequenceTest, KinectDepthAteUnderThreeCentimetres) {
 }
 
 TEST_F(SlamSequenceTest, LoopIsClosedAndLowersTheAte) {
-  // The whole tour (370 frames), which ends where it started; measured: ATE
-  // 12.8 mm without loop closure, 6.0 mm with it.
+  // The whole tour (370 frames), which ends where it started. Mapping runs
+  // inline so that the comparison is the same every run (with the mapping
+  // thread both ATEs vary by a few millimetres); measured: 6.1 mm with loop
+  // closure, 6.8 mm without.
   const std::string seq = test::GeneratedSequence(test::HandheldLoopConfig(), kWholeTour);
   RunSlamOptions with_loops;
+  with_loops.slam.local_ba.threaded = false;
   RunSlamOptions odometry = with_loops;
   odometry.slam.loop.enabled = false;
   const RunSlamResult closed = Run(seq, "closed", with_loops);
