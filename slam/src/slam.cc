@@ -347,8 +347,14 @@ struct SlamSystem::Impl {
     for (size_t i = 0; i < by_count.size() && i < static_cast<size_t>(o.tracking.local_keyframes); ++i) {
       local_keyframes.insert(by_count[i].second);
     }
+    return PointsOf(local_keyframes);
+  }
+
+  // The good map points the keyframes observe, sorted, each once.
+  template <typename KeyframeIds>
+  std::vector<int> PointsOf(const KeyframeIds& keyframe_ids) const {
     std::vector<int> ids;
-    for (int kf : local_keyframes) {
+    for (int kf : keyframe_ids) {
       for (int pid : keyframes[kf]->point_of_keypoint) {
         if (pid >= 0 && !points[pid].bad) ids.push_back(pid);
       }
@@ -527,16 +533,8 @@ struct SlamSystem::Impl {
   };
 
   Landmarks LandmarksOf(const std::vector<int>& keyframe_ids) const {
-    std::vector<int> ids;
-    for (int kf : keyframe_ids) {
-      for (int pid : keyframes[kf]->point_of_keypoint) {
-        if (pid >= 0 && !points[pid].bad) ids.push_back(pid);
-      }
-    }
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
     Landmarks l;
-    for (int pid : ids) {
+    for (int pid : PointsOf(keyframe_ids)) {
       l.ids.push_back(pid);
       l.p_world.push_back(points[pid].p_world);
       l.descriptors.push_back(points[pid].descriptor);
@@ -606,31 +604,23 @@ struct SlamSystem::Impl {
 
   // ---- mapping (second thread, or inline) ----
 
+  // The next queued keyframe; `wait` blocks until there is one or the
+  // mapping stops (the thread), else an empty queue ends at once (inline).
+  std::optional<PendingKeyframe> NextPending(bool wait) {
+    std::unique_lock queue_lock(queue_mutex);
+    if (wait) queue_cv.wait(queue_lock, [this] { return stop || !pending.empty(); });
+    if (pending.empty()) return std::nullopt;
+    PendingKeyframe job = std::move(pending.front());
+    pending.pop_front();
+    return job;
+  }
+
   void MappingLoop() {
-    for (;;) {
-      PendingKeyframe job;
-      {
-        std::unique_lock queue_lock(queue_mutex);
-        queue_cv.wait(queue_lock, [this] { return stop || !pending.empty(); });
-        if (pending.empty()) return;
-        job = std::move(pending.front());
-        pending.pop_front();
-      }
-      ProcessKeyframe(job);
-    }
+    while (std::optional<PendingKeyframe> job = NextPending(/*wait=*/true)) ProcessKeyframe(*job);
   }
 
   void ProcessPending() {
-    for (;;) {
-      PendingKeyframe job;
-      {
-        std::lock_guard queue_lock(queue_mutex);
-        if (pending.empty()) return;
-        job = std::move(pending.front());
-        pending.pop_front();
-      }
-      ProcessKeyframe(job);
-    }
+    while (std::optional<PendingKeyframe> job = NextPending(/*wait=*/false)) ProcessKeyframe(*job);
   }
 
   void StopMapping() {

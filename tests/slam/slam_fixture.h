@@ -1,6 +1,6 @@
 // Shared pieces of the SLAM tests: generated sequences, cached under the
 // build folder so that the many ctest processes of one binary render each
-// sequence once (a file lock serialises the first ones), and quiet runs.
+// sequence once (a file lock serialises the first ones).
 #pragma once
 
 #include <fcntl.h>
@@ -14,7 +14,6 @@
 #include "simslam/core/hash.h"
 #include "simslam/sim/generate.h"
 #include "simslam/sim/generate_config.h"
-#include "simslam/slam/run_slam.h"
 
 namespace simslam::test {
 
@@ -68,14 +67,6 @@ inline std::string GeneratedSequence(const std::string& config_text, int frames)
   ::flock(lock, LOCK_UN);
   ::close(lock);
   return dir.string();
-}
-
-inline RunSlamOptions QuietSlam(const std::string& seq, const std::string& out) {
-  RunSlamOptions o;
-  o.seq_dir = seq;
-  o.out_dir = out;
-  o.progress = false;
-  return o;
 }
 
 }  // namespace simslam::test

@@ -11,6 +11,7 @@
 #include "simslam/core/image.h"
 #include "simslam/core/sequence.h"
 #include "simslam/core/tum.h"
+#include "simslam/slam/run_slam.h"
 #include "slam_fixture.h"
 #include "test_support.h"
 

@@ -13,6 +13,7 @@
 #include "simslam/core/tum.h"
 #include "simslam/eval/run_eval.h"
 #include "simslam/eval/trajectory.h"
+#include "simslam/slam/run_slam.h"
 #include "slam_fixture.h"
 #include "test_support.h"
 
