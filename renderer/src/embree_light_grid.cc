@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 
+#include "embree_mesh.h"
+
 namespace simslam {
 namespace {
 
@@ -20,31 +22,11 @@ constexpr int kMaxLights = 64;
 // shade modelled exactly at the light does not occlude it.
 constexpr float kEndGap = 1e-3f;
 
-bool Unoccluded(RTCScene scene, unsigned mask, const Eigen::Vector3f& from, const Eigen::Vector3f& dir,
-                float tfar) {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRay ray;
-  ray.org_x = from.x();
-  ray.org_y = from.y();
-  ray.org_z = from.z();
-  ray.dir_x = dir.x();
-  ray.dir_y = dir.y();
-  ray.dir_z = dir.z();
-  ray.tnear = 0.f;
-  ray.tfar = tfar;
-  ray.time = 0.f;
-  ray.mask = mask;
-  ray.id = 0;
-  ray.flags = 0;
-  rtcOccluded1(scene, &context, &ray);
-  return ray.tfar >= 0.f;
-}
+}  // namespace
 
-// The points of a light that vertices test visibility against.
-std::vector<Eigen::Vector3f> TargetPoints(const shading::LightShape& light) {
+std::vector<Eigen::Vector3f> LightTargetPoints(const shading::LightShape& light, bool area_corners) {
   std::vector<Eigen::Vector3f> points = {light.position};
-  if (light.type == Light::Type::kArea) {
+  if (light.type == Light::Type::kArea && area_corners) {
     for (const float su : {-1.f, 1.f}) {
       for (const float sv : {-1.f, 1.f})
         points.push_back(light.position + su * light.area_u + sv * light.area_v);
@@ -52,8 +34,6 @@ std::vector<Eigen::Vector3f> TargetPoints(const shading::LightShape& light) {
   }
   return points;
 }
-
-}  // namespace
 
 LightGrid::LightGrid(RTCScene scene, unsigned occluder_mask, const std::vector<shading::LightShape>& lights,
                      const Box3& bounds) {
@@ -72,7 +52,7 @@ LightGrid::LightGrid(RTCScene scene, unsigned occluder_mask, const std::vector<s
   nz_ = static_cast<int>(std::ceil(size.z() * inv_cell_)) + 3;
 
   std::vector<std::vector<Eigen::Vector3f>> targets;
-  for (const auto& light : lights) targets.push_back(TargetPoints(light));
+  for (const auto& light : lights) targets.push_back(LightTargetPoints(light, true));
   // Visibility at the (n+1)^3 vertices.
   const int vx = nx_ + 1, vy = ny_ + 1, vz = nz_ + 1;
   std::vector<uint64_t> vertices(static_cast<size_t>(vx) * vy * vz, 0);

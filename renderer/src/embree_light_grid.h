@@ -41,4 +41,9 @@ class LightGrid {
   uint64_t all_ = ~0ull;
 };
 
+// The points of a light that precomputed visibility tests against: its
+// position (an area light's centre) and, with `area_corners`, an area
+// light's four corners.
+std::vector<Eigen::Vector3f> LightTargetPoints(const shading::LightShape& light, bool area_corners);
+
 }  // namespace simslam

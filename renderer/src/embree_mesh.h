@@ -1,5 +1,6 @@
-// Uploading a scene Mesh into an Embree triangle geometry, shared by the ray
-// tracer and the rasterizer's light-culling pass.
+// Embree helpers shared by the ray tracer, its precomputed light visibility
+// and the rasterizer's light-culling pass: uploading a scene Mesh into a
+// triangle geometry, and one occlusion segment.
 #pragma once
 
 #include <embree3/rtcore.h>
@@ -23,6 +24,29 @@ inline RTCGeometry NewTriangleGeometry(RTCDevice device, const Mesh& mesh) {
     for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
   }
   return geometry;
+}
+
+// True when the segment from `from` along unit `dir` up to `tfar` meets no
+// geometry in `mask` (one incoherent ray: for precomputation, not shading).
+inline bool Unoccluded(RTCScene scene, unsigned mask, const Eigen::Vector3f& from, const Eigen::Vector3f& dir,
+                       float tfar) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay ray;
+  ray.org_x = from.x();
+  ray.org_y = from.y();
+  ray.org_z = from.z();
+  ray.dir_x = dir.x();
+  ray.dir_y = dir.y();
+  ray.dir_z = dir.z();
+  ray.tnear = 0.f;
+  ray.tfar = tfar;
+  ray.time = 0.f;
+  ray.mask = mask;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(scene, &context, &ray);
+  return ray.tfar >= 0.f;
 }
 
 }  // namespace simslam

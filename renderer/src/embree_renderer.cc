@@ -18,6 +18,7 @@
 #include "backends.h"
 #include "embree_light_grid.h"
 #include "embree_mesh.h"
+#include "embree_shadow_atlas.h"
 #include "shading.h"
 #include "simslam/core/error.h"
 #include "simslam/core/rng.h"
@@ -31,9 +32,6 @@ constexpr unsigned kMaskCamera = 1u;      // every mesh is visible to camera ray
 constexpr unsigned kMaskOccluder = 2u;    // only non-emissive meshes block shadow and AO rays, so a
                                           // lamp shade or window pane does not shadow its own light
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
-// Shadow and AO rays start this far off the surface (metres): well above the
-// float error of hit points in a room-sized scene, below any modelled gap.
-constexpr float kRayOffset = 1e-4f;
 // Grazing-angle floor for the texture footprint, so the mip level stays
 // finite on surfaces seen edge-on.
 constexpr float kMinFootprintCos = 0.05f;
@@ -106,6 +104,7 @@ struct MaterialShading {
 // Per-render constants shared by all tiles.
 struct FrameContext {
   const RayTable* rays = nullptr;
+  const float* pixel_spread = nullptr;  // per pixel, row-major
   Eigen::Matrix3f R_world_camera;
   Eigen::Vector3f p_world_camera;
   Frame* frame = nullptr;
@@ -200,16 +199,25 @@ class EmbreeRenderer final : public Renderer {
   std::vector<shading::MipTexture> textures_;
   std::vector<shading::LightShape> lights_;
   LightGrid light_grid_;
+  ShadowAtlas shadow_atlas_;
   float ambient_ = 0.f;
+  // Shading draws random numbers (supersampling, AO, area-light samples);
+  // the fast preset draws none and skips seeding per-pixel generators.
+  bool needs_random_ = false;
 
   // The ray table of the last camera: building one unprojects every pixel,
-  // so consecutive frames of one camera share it.
+  // so consecutive frames of one camera share it. With it, each pixel's cone
+  // angle: the angle to the neighbouring pixel's ray.
   std::optional<CameraModel> table_camera_;
   RayTable rays_;
+  std::vector<float> pixel_spread_;
 };
 
 EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
-    : options_(options), ambient_(scene.ambient) {
+    : options_(options),
+      ambient_(scene.ambient),
+      needs_random_(options.samples_per_pixel > 1 || options.ao_samples > 0 ||
+                    options.area_light_samples > 1) {
   device_ = rtcNewDevice(nullptr);
   if (!device_)
     throw std::runtime_error("embree: cannot create a device (error " +
@@ -284,6 +292,11 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
     ScopedFlushDenormals flush_denormals;
     light_grid_ = LightGrid(scene_, kMaskOccluder, lights_, scene.Bounds());
   }
+  if (options_.shadow_patch_size > 0.f && !options_.gt_only) {
+    ScopedFlushDenormals flush_denormals;
+    shadow_atlas_ = ShadowAtlas(scene_, kMaskOccluder, scene, lights_, light_grid_,
+                                options_.area_light_samples > 1, options_.shadow_patch_size);
+  }
 }
 
 EmbreeRenderer::~EmbreeRenderer() {
@@ -320,6 +333,13 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   if (!table_camera_ || !SameCamera(*table_camera_, camera)) {
     rays_ = RayTable::Build(camera);
     table_camera_ = camera;
+    pixel_spread_.resize(static_cast<size_t>(camera.width) * camera.height);
+    for (int y = 0; y < camera.height; ++y) {
+      for (int x = 0; x < camera.width; ++x) {
+        const int xn = x + 1 < camera.width ? x + 1 : std::max(x - 1, 0);
+        pixel_spread_[static_cast<size_t>(y) * camera.width + x] = (rays_.at(xn, y) - rays_.at(x, y)).norm();
+      }
+    }
   }
 
   // Every pixel of every image is written below, so reused images need no
@@ -341,6 +361,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
 
   FrameContext fc;
   fc.rays = &rays_;
+  fc.pixel_spread = pixel_spread_.data();
   fc.R_world_camera = T_world_camera.rotation().cast<float>();
   fc.p_world_camera = T_world_camera.translation().cast<float>();
   fc.frame = &frame;
@@ -439,17 +460,18 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
   uint64_t keys[kPacket] = {};
   float spread[kPacket];
   Eigen::Vector3f radiance[kPacket];
+  // The pixel cone shrinks by the supersampling that averages within the
+  // pixel anyway.
+  const float spread_scale = 1.f / std::sqrt(static_cast<float>(spp));
   for (int i = 0; i < kPacket; ++i) {
     radiance[i].setZero();
     spread[i] = 0.f;
     if (!valid[i]) continue;
-    const int x = lane_x[i], y = lane_y[i];
-    rngs[i].emplace(PixelRng(options_.seed, static_cast<uint64_t>(y) * table.width + x));
+    const uint64_t pixel = static_cast<uint64_t>(lane_y[i]) * table.width + lane_x[i];
+    spread[i] = fc.pixel_spread[pixel] * spread_scale;
+    if (!needs_random_) continue;
+    rngs[i].emplace(PixelRng(options_.seed, pixel));
     keys[i] = rngs[i]->NextU64();
-    // The pixel cone: angle to the neighbouring pixel's ray, shrunk by the
-    // supersampling that averages within the pixel anyway.
-    const int xn = x + 1 < table.width ? x + 1 : std::max(x - 1, 0);
-    spread[i] = (table.at(xn, y) - table.at(x, y)).norm() / std::sqrt(static_cast<float>(spp));
   }
   if (spp == 1) {
     ShadePacket(valid, primary, 0, spread, keys, normals, rngs, radiance, stats);
@@ -564,7 +586,7 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
           const Eigen::Vector2f st =
               shading::StratifiedPoint(Stratum(keys[i], stream, sample, m, total, j), total, ju, jv);
           dir = shading::CosineHemisphere(points[i].n_geo, st.x(), st.y());
-          origin = points[i].p + kRayOffset * points[i].n_geo;
+          origin = points[i].p + kShadowRayOffset * points[i].n_geo;
           ray_valid[i] = -1;
           ++count;
         }
@@ -583,11 +605,27 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
   }
 
   // Direct light with shadow rays, one packet per light sample, for the
-  // lights the visibility grid lets through at each lane's point.
+  // lights the visibility grid lets through at each lane's point and the
+  // shadow atlas leaves undecided; lights the atlas knows to be visible are
+  // added without a ray.
+  // The atlas's dark bits already hold the grid's verdicts. With random
+  // sampling the grid still decides which lights draw random numbers (a dark
+  // light draws them too), so the atlas does not shift the sample streams of
+  // the lights after it.
   uint64_t light_masks[kPacket];
+  ShadowAtlas::Visibility atlas[kPacket];
   uint64_t any_light = 0;
+  const bool use_grid = needs_random_ || shadow_atlas_.empty();
   for (int i = 0; i < kPacket; ++i) {
-    light_masks[i] = lit[i] ? light_grid_.Mask(points[i].p + kRayOffset * points[i].n_geo) : 0;
+    if (!lit[i]) {
+      light_masks[i] = 0;
+      continue;
+    }
+    light_masks[i] = use_grid ? light_grid_.Mask(points[i].p + kShadowRayOffset * points[i].n_geo) : ~0ull;
+    if (!shadow_atlas_.empty()) {
+      atlas[i] = shadow_atlas_.At(hits.hit.geomID[i], hits.hit.primID[i], hits.hit.u[i], hits.hit.v[i]);
+      if (!needs_random_) light_masks[i] &= ~atlas[i].dark;
+    }
     any_light |= light_masks[i];
   }
   for (size_t l = 0; l < lights_.size(); ++l) {
@@ -610,14 +648,21 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
             st = shading::StratifiedPoint(Stratum(keys[i], l, sample, m, total, j), total, ju, jv);
           }
           const SurfacePoint& sp = points[i];
-          const shading::LightSample ls = shading::SampleLight(light, sp.p, st.x(), st.y());
+          const shading::LightSample ls = ((atlas[i].dark >> l) & 1)
+                                              ? shading::LightSample{}
+                                              : shading::SampleLight(light, sp.p, st.x(), st.y());
           if (sp.n_geo.dot(ls.wi) > 0.f && sp.n.dot(ls.wi) > 0.f && ls.irradiance.maxCoeff() > 0.f) {
             contribution[i] = weight * ls.irradiance;
-            origin = sp.p + kRayOffset * sp.n_geo;
-            dir = ls.wi;
-            tfar = std::isfinite(ls.distance) ? ls.distance * (1.f - 1e-4f) - kRayOffset : kInfinity;
-            ray_valid[i] = -1;
-            ++count;
+            if ((atlas[i].lit >> l) & 1) {
+              radiance[i] += shading::BrdfCos(sp.surface, sp.n, sp.wo, ls.wi).cwiseProduct(contribution[i]);
+            } else {
+              origin = sp.p + kShadowRayOffset * sp.n_geo;
+              dir = ls.wi;
+              tfar = std::isfinite(ls.distance) ? ls.distance * (1.f - kShadowRayEndGap) - kShadowRayOffset
+                                                : kInfinity;
+              ray_valid[i] = -1;
+              ++count;
+            }
           }
         }
         SetRay(&shadow, i, origin, dir, tfar, kMaskOccluder);

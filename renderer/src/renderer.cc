@@ -13,6 +13,7 @@ namespace {
 // a render silently takes hours.
 constexpr int kMaxSamples = 1024;
 constexpr int kMaxTileSize = 4096;
+constexpr float kMaxShadowPatchSize = 1.f;  // m, the bound IsValid names
 
 bool Fail(std::string* why, const std::string& message) {
   if (why) *why = message;
@@ -53,6 +54,9 @@ bool RenderOptions::IsValid(std::string* why) const {
   if (!(ao_distance > 0.f) || !std::isfinite(ao_distance))
     return Fail(why, "ao_distance: must be > 0 and finite");
   if (!(exposure > 0.f) || !std::isfinite(exposure)) return Fail(why, "exposure: must be > 0 and finite");
+  if (!(shadow_patch_size >= 0.f && shadow_patch_size <= kMaxShadowPatchSize)) {
+    return Fail(why, "shadow_patch_size: must be in [0, 1] m (0 = a shadow ray for every light sample)");
+  }
   if (tile_size < 1 || tile_size > kMaxTileSize) {
     return Fail(why, "tile_size: must be in [1, " + std::to_string(kMaxTileSize) + "]");
   }

@@ -59,6 +59,11 @@ struct RenderOptions {
       true;  // skip lights that a coarse visibility grid (built at upload) shows cannot reach
              // a point, e.g. lamps behind walls; false = reference (every light, every pixel)
 
+  float shadow_patch_size =
+      0.025f;  // metres (embree): light visibility precomputed at upload over surface patches of
+               // this size, so only patches near shadow edges trace shadow rays; shadow features
+               // narrower than a patch can be missed. 0 = trace every light sample (reference)
+
   // Applies the named preset's values (call before field overrides).
   static RenderOptions Preset(const std::string& name);
   bool IsValid(std::string* why) const;
