@@ -24,17 +24,25 @@ const std::array<float, 256>& DecodeTable() {
 
 }  // namespace
 
-const std::vector<uint8_t>& EncodeTable() {
-  static const std::vector<uint8_t> table = [] {
-    std::vector<uint8_t> t(kEncodeTableSize);
-    for (int i = 0; i < kEncodeTableSize; ++i) {
-      const double linear = static_cast<double>(i) / (kEncodeTableSize - 1);
+const SrgbEncodeSteps& EncodeSteps() {
+  static const SrgbEncodeSteps steps = [] {
+    SrgbEncodeSteps t{};
+    std::vector<uint8_t> code(kEncodeSamples);
+    for (int i = 0; i < kEncodeSamples; ++i) {
+      const double linear = static_cast<double>(i) / (kEncodeSamples - 1);
       const double srgb = linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
-      t[i] = static_cast<uint8_t>(std::lround(std::clamp(srgb, 0.0, 1.0) * 255.0));
+      code[i] = static_cast<uint8_t>(std::lround(std::clamp(srgb, 0.0, 1.0) * 255.0));
     }
+    // Codes are non-decreasing in the sample index.
+    for (int k = 0, i = 0; k <= 256; ++k) {
+      while (i < kEncodeSamples && code[i] < k) ++i;
+      t.first_sample[k] = k == 256 ? static_cast<uint32_t>(kEncodeSamples) : static_cast<uint32_t>(i);
+    }
+    for (int b = 0; b < (kEncodeSamples >> kEncodeBucketShift); ++b)
+      t.bucket_code[b] = code[b << kEncodeBucketShift];
     return t;
   }();
-  return table;
+  return steps;
 }
 
 float SrgbToLinear(float srgb) {

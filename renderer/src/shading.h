@@ -25,12 +25,17 @@ float SrgbToLinear(float srgb);
 float LinearToSrgb(float linear);
 // Decodes one 8-bit sRGB value (table lookup).
 float SrgbByteToLinear(uint8_t srgb);
-// Display-linear [0, 1] value -> 8-bit sRGB, rounded (a 64 Ki-entry table,
-// within 0.05 of a code value of the exact curve).
+// Display-linear [0, 1] value -> 8-bit sRGB, rounded: the exact curve
+// sampled at 64 Ki points over [0, 1] (within 0.05 of a code value), held
+// as the first sample index of each code so the lookup stays in L1 cache.
 inline uint8_t LinearToSrgbByte(float linear);
-// The table behind it, kEncodeTableSize entries over [0, 1].
-inline constexpr int kEncodeTableSize = 65536;
-const std::vector<uint8_t>& EncodeTable();
+inline constexpr int kEncodeSamples = 65536;
+inline constexpr int kEncodeBucketShift = 6;  // coarse buckets of 64 samples
+struct SrgbEncodeSteps {
+  uint32_t first_sample[257];                                 // of code k; [256] = past the end
+  uint8_t bucket_code[kEncodeSamples >> kEncodeBucketShift];  // code at each bucket's first sample
+};
+const SrgbEncodeSteps& EncodeSteps();
 
 // ACES filmic curve fitted by Narkowicz (2015): 0 -> 0, monotonic, saturates
 // to 1 at x ~ 7.24 (clamped there), so highlights roll off instead of clipping.
@@ -127,7 +132,12 @@ inline uint8_t LinearToSrgbByte(float linear) {
   // The negated comparison also sends NaN to 0.
   if (!(linear > 0.f)) return 0;
   if (linear >= 1.f) return 255;
-  return EncodeTable()[static_cast<size_t>(linear * (kEncodeTableSize - 1) + 0.5f)];
+  const auto sample = static_cast<uint32_t>(linear * (kEncodeSamples - 1) + 0.5f);
+  const SrgbEncodeSteps& steps = EncodeSteps();
+  // A bucket spans at most a few codes (the curve is steepest near 0).
+  int code = steps.bucket_code[sample >> kEncodeBucketShift];
+  while (sample >= steps.first_sample[code + 1]) ++code;
+  return static_cast<uint8_t>(code);
 }
 
 inline Eigen::Vector3f BrdfCos(const SurfaceParams& surface, const Eigen::Vector3f& n,

@@ -25,6 +25,10 @@ constexpr double kRadianceRelTol = 1e-4;  // float shading arithmetic
 // 1.5 * (0.5 px / fx)^2 = 2.3e-4 at fx = 40.
 constexpr double kSupersampleRelTol = 5e-4;
 constexpr double kCurveTol = 1e-5;  // float evaluation of the transfer curves
+// Of 100001 values in [0, 1], how many the sampled sRGB encoder may round to
+// the neighbouring code: each code boundary is missed by at most half a
+// sample step (0.5 / 65535), so about 255 * 2 * 0.5 / 65535 * 100001 ~ 400.
+constexpr int kMaxEncoderOffByOne = 1000;
 
 // The camera at the origin looking along +x at a wall 2 m away (front face
 // towards the camera) of the given material.
@@ -90,6 +94,18 @@ TEST(EmbreeShadingTest, ToneAndSrgbCurvesHitKnownValues) {
   for (int b = 0; b < 256; ++b) {
     EXPECT_EQ(shading::LinearToSrgbByte(shading::SrgbByteToLinear(static_cast<uint8_t>(b))), b);
   }
+  // Across [0, 1] the encoder is the exact curve rounded to the nearest code,
+  // off by one only where the curve is within half a sample step of a
+  // rounding boundary.
+  int off_by_one = 0;
+  for (int i = 0; i <= 100000; ++i) {
+    const float x = static_cast<float>(i) / 100000.f;
+    const int exact = static_cast<int>(std::lround(255.0 * shading::LinearToSrgb(x)));
+    const int code = shading::LinearToSrgbByte(x);
+    ASSERT_LE(std::abs(code - exact), 1) << x;
+    off_by_one += code != exact;
+  }
+  EXPECT_LT(off_by_one, kMaxEncoderOffByOne);
 }
 
 TEST(EmbreeShadingTest, ToneMapOffClampsLinearValues) {
