@@ -1,8 +1,9 @@
 // `simslam render SCENE --pose "x y z qx qy qz qw" --out DIR`: one frame of a
 // scene from a T_world_camera pose, written as rgb.png, depth.png (TUM x5000),
-// range.exr, normal.exr and instance.png. Everything is rendered before
-// anything is written, and files go to a temporary folder first, so bad input
-// or a failed write leaves DIR as it was.
+// range.exr, normal.exr and instance.png; with --shutter blur|rolling and
+// --pose-end, the RGB of a camera moving over the shutter interval.
+// Everything is rendered before anything is written, and files go to a
+// temporary folder first, so bad input or a failed write leaves DIR as it was.
 #include <unistd.h>
 
 #include <chrono>
@@ -20,6 +21,7 @@
 #include "simslam/core/image.h"
 #include "simslam/core/pose.h"
 #include "simslam/renderer/renderer.h"
+#include "simslam/renderer/sensor.h"
 #include "simslam/scenes/scene_config.h"
 
 namespace simslam::cli {
@@ -74,7 +76,9 @@ void RegisterRenderCommand(CLI::App& app) {
   auto* cmd =
       app.add_subcommand("render", "Render one frame (RGB, depth, range, normals, instance ids) of a scene");
   struct Args {
-    std::string input, pose, out, camera, renderer = "embree", preset = "quality";
+    std::string input, pose, pose_end, out, camera, renderer = "embree", preset = "quality";
+    std::string shutter = "global";
+    int shutter_samples = 8;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("input", args->input, "scene YAML, a mesh file assimp reads, or 'default'")->required();
@@ -87,9 +91,28 @@ void RegisterRenderCommand(CLI::App& app) {
   cmd->add_option("--renderer", args->renderer, "embree (ray tracer) or osmesa (rasterizer)")
       ->check(CLI::IsMember({"embree", "osmesa"}));
   cmd->add_option("--preset", args->preset, "fast or quality")->check(CLI::IsMember({"fast", "quality"}));
+  cmd->add_option("--shutter", args->shutter,
+                  "global (default), blur (exposure from --pose to --pose-end) or rolling (first row at "
+                  "--pose, last row at --pose-end); ground truth is global-shutter at mid-interval")
+      ->check(CLI::IsMember({"global", "blur", "rolling"}));
+  cmd->add_option("--pose-end", args->pose_end, "T_world_camera at the end of the shutter interval");
+  cmd->add_option("--shutter-samples", args->shutter_samples,
+                  "renders across the shutter interval (blur: averaged; rolling: rows take the nearest)");
   cmd->callback([args] {
     // All input is checked before the (slow) scene build and render.
     const SE3d T_world_camera = ParsePose(args->pose);
+    const bool moving = args->shutter != "global";
+    if (moving != !args->pose_end.empty()) {
+      throw InputError(moving ? "--shutter " + args->shutter + ": needs --pose-end"
+                              : "--pose-end: needs --shutter blur or --shutter rolling");
+    }
+    const SE3d T_world_camera_end = moving ? ParsePose(args->pose_end) : T_world_camera;
+    MotionBlurOptions blur;
+    RollingShutterOptions rolling;
+    blur.samples = rolling.time_samples = args->shutter_samples;
+    std::string why;
+    if (!(args->shutter == "rolling" ? rolling.IsValid(&why) : blur.IsValid(&why)))
+      throw InputError("--shutter-samples: " + why.substr(why.find(": ") + 2));
     const CameraModel camera = args->camera.empty() ? CameraModel{} : ParseCamera(args->camera);
     std::filesystem::path out_dir = std::filesystem::path(args->out).lexically_normal();
     if (!out_dir.has_filename()) out_dir = out_dir.parent_path();
@@ -97,9 +120,23 @@ void RegisterRenderCommand(CLI::App& app) {
 
     const Scene scene = args->input == "default" ? DefaultScene() : LoadSceneFromPath(args->input);
     const RenderOptions options = RenderOptions::Preset(args->preset);
+    blur.tone_map = options.tone_map;
     const auto start = std::chrono::steady_clock::now();
     auto renderer = CreateRenderer(args->renderer, scene, options);
-    const Frame frame = renderer->Render(camera, T_world_camera);
+    const RenderFunction render = [&](const SE3d& T) { return renderer->Render(camera, T); };
+    Frame frame;
+    if (args->shutter == "blur") {
+      frame = RenderMotionBlur(render, T_world_camera, T_world_camera_end, blur);
+    } else if (args->shutter == "rolling") {
+      frame = RenderRollingShutter(render, T_world_camera, T_world_camera_end, rolling);
+      // Ground truth is global-shutter at mid-readout, as generate writes it.
+      Frame centre = render(Interpolate(T_world_camera, T_world_camera_end, 0.5));
+      centre.rgb = std::move(frame.rgb);
+      centre.rgb_linear = std::move(frame.rgb_linear);
+      frame = std::move(centre);
+    } else {
+      frame = render(T_world_camera);
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (frame.back_face_fraction > kInsideGeometryFraction) {
       std::fprintf(

@@ -34,6 +34,25 @@ diff_mean="$(oiiotool "$tmp/embree/depth.png" "$tmp/osmesa/depth.png" --absdiff 
 [ -n "$diff_mean" ] || fail "could not read oiiotool's absdiff statistics"
 awk -v d="$diff_mean" 'BEGIN { exit !(d * 65535 < 5) }' || fail "embree vs osmesa mean depth diff $diff_mean (x65535 units)"
 
+# A camera panning during the exposure: the blurred image has less gradient
+# energy than the sharp one (oiiotool's mean of the absolute x difference),
+# and the ground truth is the same global-shutter depth either way.
+pose_end="3.2 8.6 1.2 -0.179670 -0.708651 0.661374 0.167684"  # 10 deg of yaw later
+"$simslam" render default --pose "$pose" --camera "$camera" --preset fast --out "$tmp/sharp" >/dev/null 2>&1 ||
+  fail "sharp render"
+for shutter in blur rolling; do
+  "$simslam" render default --pose "$pose" --pose-end "$pose_end" --shutter "$shutter" --shutter-samples 6 \
+    --camera "$camera" --preset fast --out "$tmp/$shutter" >/dev/null 2>"$tmp/stderr" ||
+    fail "$shutter: exit $?: $(cat "$tmp/stderr")"
+  [ -s "$tmp/$shutter/rgb.png" ] || fail "$shutter: rgb.png missing"
+  if cmp -s "$tmp/sharp/rgb.png" "$tmp/$shutter/rgb.png"; then fail "$shutter: rgb equals the static render"; fi
+done
+gradient() {
+  oiiotool "$1" --ch R --dup --cshift +1+0 --absdiff --printstats 2>&1 | grep -m1 'Stats Avg' | awk '{print $3}'
+}
+awk -v s="$(gradient "$tmp/sharp/rgb.png")" -v b="$(gradient "$tmp/blur/rgb.png")" 'BEGIN { exit !(b < s) }' ||
+  fail "motion blur did not lower the image gradient"
+
 expect_bad() {
   local label="$1" want="$2"
   shift 2
@@ -51,4 +70,8 @@ expect_bad pp_outside "principal point" --pose "$pose" --camera "80 60 40 40 200
 expect_bad nan_pose "not" --pose "nan 0 1 0 0 0 1" --camera "$camera"
 expect_bad zero_quat "quaternion" --pose "1 1 1 0 0 0 0" --camera "$camera"
 expect_bad short_pose "expected 7 numbers" --pose "1 2 3" --camera "$camera"
+expect_bad blur_no_end "needs --pose-end" --pose "$pose" --camera "$camera" --shutter blur
+expect_bad end_no_shutter "needs --shutter" --pose "$pose" --pose-end "$pose" --camera "$camera"
+expect_bad one_rolling_sample "must be in" --pose "$pose" --pose-end "$pose_end" --camera "$camera" \
+  --shutter rolling --shutter-samples 1
 echo "render_cli: all checks passed"
