@@ -8,8 +8,6 @@
 #include <cmath>
 #include <limits>
 
-#include "embree_mesh.h"
-
 namespace simslam {
 namespace {
 
@@ -25,6 +23,7 @@ constexpr float kGrazing = 1e-3f;
 // patches.
 constexpr size_t kMaxPatches = size_t{1} << 23;
 constexpr int kMaxSide = 4096;  // patches along one triangle edge
+constexpr int kPacket = 16;     // rays per rtcOccluded16 packet
 // Lattice points of the neighbourhood a patch's verdict needs: its corners
 // and one more ring (patch i uses points i - 1 .. i + 2).
 constexpr int kRingBefore = 1, kRingAfter = 2;
@@ -126,7 +125,10 @@ ShadowAtlas::ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, lattices.size()), [&](const tbb::blocked_range<size_t>& range) {
         std::vector<uint64_t> all_bits, any_bits;
-        std::vector<char> needed;
+        std::vector<char> needed, reach;
+        std::vector<Eigen::Vector3f> points;
+        std::vector<size_t> vertex;
+        std::vector<int> clear;
         for (size_t t = range.begin(); t < range.end(); ++t) {
           const Lattice& l = lattices[t];
           // Which side each light lights; grazing lights stay undecided.
@@ -160,32 +162,78 @@ ShadowAtlas::ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene
           }
           all_bits.assign(needed.size(), 0);
           any_bits.assign(needed.size(), 0);
+          // The needed points in row-major order: runs of kPacket are
+          // neighbours, so their rays towards one light point are coherent.
+          points.clear();
+          vertex.clear();
           for (int j = 0; j < vy; ++j) {
             for (int i = 0; i < vx; ++i) {
-              const size_t v = static_cast<size_t>(j) * vx + i;
-              if (!needed[v]) continue;
-              const Eigen::Vector3f p = LatticePoint(l, i, j);
-              for (int k = 0; k < light_count; ++k) {
-                if (!((decided >> k) & 1)) continue;
-                const Eigen::Vector3f from = p + sides[k].sign * kShadowRayOffset * l.normal;
-                if (!((light_grid.Mask(from) >> k) & 1)) continue;  // the grid knows it is occluded
-                int clear = 0;
-                if (lights[k].type == Light::Type::kSun) {
-                  clear = Unoccluded(rtc_scene, occluder_mask, from, -lights[k].direction,
-                                     std::numeric_limits<float>::infinity());
-                } else {
-                  for (const Eigen::Vector3f& q : targets[k]) {
-                    const Eigen::Vector3f to = q - from;
-                    const float d = to.norm();
-                    const float tfar = d * (1.f - kShadowRayEndGap) - kShadowRayOffset;
-                    clear += tfar <= 0.f || Unoccluded(rtc_scene, occluder_mask, from, to / d, tfar);
+              if (!needed[static_cast<size_t>(j) * vx + i]) continue;
+              points.push_back(LatticePoint(l, i, j));
+              vertex.push_back(static_cast<size_t>(j) * vx + i);
+            }
+          }
+          for (int k = 0; k < light_count; ++k) {
+            if (!((decided >> k) & 1)) continue;
+            const Eigen::Vector3f offset = sides[k].sign * kShadowRayOffset * l.normal;
+            const bool sun = lights[k].type == Light::Type::kSun;
+            // Points the grid knows to be occluded from the light trace nothing.
+            reach.resize(points.size());
+            for (size_t q = 0; q < points.size(); ++q)
+              reach[q] = (light_grid.Mask(points[q] + offset) >> k) & 1;
+            clear.assign(points.size(), 0);
+            const int target_count = sun ? 1 : static_cast<int>(targets[k].size());
+            for (int target = 0; target < target_count; ++target) {
+              for (size_t start = 0; start < points.size(); start += kPacket) {
+                alignas(64) int valid[kPacket];
+                alignas(64) RTCRay16 rays;
+                for (int lane = 0; lane < kPacket; ++lane) {
+                  const size_t q = start + lane;
+                  valid[lane] = 0;
+                  Eigen::Vector3f from = Eigen::Vector3f::Zero(), dir = Eigen::Vector3f::UnitZ();
+                  float tfar = 0.f;
+                  if (q < points.size() && reach[q]) {
+                    from = points[q] + offset;
+                    if (sun) {
+                      dir = -lights[k].direction;
+                      tfar = std::numeric_limits<float>::infinity();
+                    } else {
+                      const Eigen::Vector3f to = targets[k][static_cast<size_t>(target)] - from;
+                      const float d = to.norm();
+                      dir = to / d;
+                      tfar = d * (1.f - kShadowRayEndGap) - kShadowRayOffset;
+                    }
+                    if (tfar > 0.f) {
+                      valid[lane] = -1;
+                    } else {
+                      ++clear[q];  // the light point is within the offset: nothing between
+                    }
                   }
+                  rays.org_x[lane] = from.x();
+                  rays.org_y[lane] = from.y();
+                  rays.org_z[lane] = from.z();
+                  rays.dir_x[lane] = dir.x();
+                  rays.dir_y[lane] = dir.y();
+                  rays.dir_z[lane] = dir.z();
+                  rays.tnear[lane] = 0.f;
+                  rays.tfar[lane] = tfar;
+                  rays.time[lane] = 0.f;
+                  rays.mask[lane] = occluder_mask;
+                  rays.id[lane] = static_cast<unsigned>(lane);
+                  rays.flags[lane] = 0;
                 }
-                const int count =
-                    lights[k].type == Light::Type::kSun ? 1 : static_cast<int>(targets[k].size());
-                if (clear == count) all_bits[v] |= 1ull << k;
-                if (clear > 0) any_bits[v] |= 1ull << k;
+                RTCIntersectContext context;
+                rtcInitIntersectContext(&context);
+                context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+                rtcOccluded16(valid, rtc_scene, &context, &rays);
+                for (int lane = 0; lane < kPacket; ++lane) {
+                  if (valid[lane] && rays.tfar[lane] >= 0.f) ++clear[start + lane];
+                }
               }
+            }
+            for (size_t q = 0; q < points.size(); ++q) {
+              if (clear[q] == target_count) all_bits[vertex[q]] |= 1ull << k;
+              if (clear[q] > 0) any_bits[vertex[q]] |= 1ull << k;
             }
           }
           const TrianglePatches& out = triangles_[t];
