@@ -83,11 +83,10 @@ bool SameCamera(const CameraModel& a, const CameraModel& b) {
 // What shading needs of one mesh, copied at upload so the Scene may go away.
 struct MeshShading {
   std::vector<Eigen::Vector3i> triangles;
-  std::vector<Eigen::Vector3f> face_normals;  // unit, right-handed in (v0, v1, v2) order
-  std::vector<Eigen::Vector3f> normals;       // per vertex, empty = flat shading
-  std::vector<Eigen::Vector2f> uvs;           // per vertex, empty = no texture lookup
-  std::vector<Eigen::Vector3f> colors;        // per vertex, linear, empty = white
-  std::vector<float> uv_per_metre;            // per triangle sqrt(uv area / world area)
+  std::vector<Eigen::Vector3f> normals;  // per vertex, empty = flat shading
+  std::vector<Eigen::Vector2f> uvs;      // per vertex, empty = no texture lookup
+  std::vector<Eigen::Vector3f> colors;   // per vertex, linear, empty = white
+  std::vector<float> uv_per_metre;       // per triangle sqrt(uv area / world area)
   int material = 0;
   uint16_t instance_id = 0;
   uint16_t semantic = 0;
@@ -149,23 +148,40 @@ struct SurfacePoint {
   Eigen::Vector3f emission;
 };
 
-// Unit normals of a hit on `mesh`, turned to face the ray direction `dir`.
-HitNormals FacingNormal(const MeshShading& mesh, unsigned prim, float u, float v,
-                        const Eigen::Vector3f& dir) {
-  HitNormals out;
-  out.n_geo = mesh.face_normals[prim];
-  out.back_face = out.n_geo.dot(dir) > 0.f;
-  if (out.back_face) out.n_geo = -out.n_geo;
-  out.n = out.n_geo;
-  if (mesh.normals.empty()) return out;
-  const Eigen::Vector3i& tri = mesh.triangles[prim];
-  Eigen::Vector3f n =
-      (1.f - u - v) * mesh.normals[tri[0]] + u * mesh.normals[tri[1]] + v * mesh.normals[tri[2]];
-  const float norm = n.norm();
-  if (!(norm > 1e-12f)) return out;
-  n /= norm;
-  out.n = n.dot(out.n_geo) < 0.f ? Eigen::Vector3f(-n) : n;
-  return out;
+// Unit normals of every lane's hit in a packet, turned to face the ray. The
+// geometric normal is Embree's Ng, (v1 - v0) x (v2 - v0) of the hit triangle,
+// normalised for all lanes at once in SIMD (reading it from the hit also
+// saves a per-pixel load of the mesh's face normal); only meshes with smooth
+// vertex normals then interpolate theirs lane by lane. Lanes that missed get
+// garbage and must not be read.
+void FacingNormals(const std::vector<MeshShading>& meshes, const RTCRayHit16& hits, HitNormals* out) {
+  using Lanes = Eigen::Array<float, kPacket, 1>;
+  const Eigen::Map<const Lanes> gx(hits.hit.Ng_x), gy(hits.hit.Ng_y), gz(hits.hit.Ng_z);
+  const Eigen::Map<const Lanes> dx(hits.ray.dir_x), dy(hits.ray.dir_y), dz(hits.ray.dir_z);
+  const Lanes length = (gx.square() + gy.square() + gz.square()).sqrt();
+  const auto degenerate = length <= 0.f;  // never hit in practice; +z then
+  const Lanes inv = degenerate.select(Lanes::Zero(), length.inverse());
+  const Lanes nx = gx * inv, ny = gy * inv, nz = degenerate.select(Lanes::Ones(), gz * inv);
+  const auto back = nx * dx + ny * dy + nz * dz > 0.f;
+  const Lanes sign = back.select(-Lanes::Ones(), Lanes::Ones());
+  const Lanes fx = sign * nx, fy = sign * ny, fz = sign * nz;
+  for (int i = 0; i < kPacket; ++i) {
+    HitNormals& o = out[i];
+    o.n_geo = Eigen::Vector3f(fx[i], fy[i], fz[i]);
+    o.n = o.n_geo;
+    o.back_face = back[i];
+    if (hits.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+    const MeshShading& mesh = meshes[hits.hit.geomID[i]];
+    if (mesh.normals.empty()) continue;
+    const Eigen::Vector3i& tri = mesh.triangles[hits.hit.primID[i]];
+    const float u = hits.hit.u[i], v = hits.hit.v[i];
+    Eigen::Vector3f n =
+        (1.f - u - v) * mesh.normals[tri[0]] + u * mesh.normals[tri[1]] + v * mesh.normals[tri[2]];
+    const float norm = n.norm();
+    if (!(norm > 1e-12f)) continue;
+    n /= norm;
+    o.n = n.dot(o.n_geo) < 0.f ? Eigen::Vector3f(-n) : n;
+  }
 }
 
 class EmbreeRenderer final : public Renderer {
@@ -249,14 +265,15 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
       out.colors.emplace_back(shading::SrgbByteToLinear(c[0]), shading::SrgbByteToLinear(c[1]),
                               shading::SrgbByteToLinear(c[2]));
     }
-    out.face_normals.reserve(mesh.triangles.size());
+    std::vector<Eigen::Vector3f> face_normals;  // unit, right-handed in (v0, v1, v2) order
+    face_normals.reserve(mesh.triangles.size());
     out.uv_per_metre.reserve(mesh.triangles.size());
     for (const Eigen::Vector3i& tri : mesh.triangles) {
       const Eigen::Vector3f& a = mesh.positions[tri[0]];
       const Eigen::Vector3f cross = (mesh.positions[tri[1]] - a).cross(mesh.positions[tri[2]] - a);
       const float double_area = cross.norm();
-      out.face_normals.push_back(double_area > 0.f ? Eigen::Vector3f(cross / double_area)
-                                                   : Eigen::Vector3f::UnitZ());
+      face_normals.push_back(double_area > 0.f ? Eigen::Vector3f(cross / double_area)
+                                               : Eigen::Vector3f::UnitZ());
       float scale = 0.f;
       if (!mesh.uvs.empty() && double_area > 0.f) {
         const Eigen::Vector2f e1 = mesh.uvs[tri[1]] - mesh.uvs[tri[0]],
@@ -270,7 +287,7 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
     bool smooth = false;
     for (size_t t = 0; t < mesh.triangles.size() && !mesh.normals.empty() && !smooth; ++t) {
       for (int k = 0; k < 3; ++k)
-        smooth |= (mesh.normals[mesh.triangles[t][k]] - out.face_normals[t]).norm() > 1e-4f;
+        smooth |= (mesh.normals[mesh.triangles[t][k]] - face_normals[t]).norm() > 1e-4f;
     }
     if (!smooth) out.normals.clear();
     if (mesh.triangles.empty()) continue;
@@ -427,6 +444,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
   // Ground truth from the centre rays; misses are written as 0 because the
   // images may be reused from the previous frame.
   HitNormals normals[kPacket];
+  FacingNormals(meshes_, primary, normals);
   for (int i = 0; i < kPacket; ++i) {
     if (!valid[i]) continue;
     const size_t pixel = static_cast<size_t>(lane_y[i]) * table.width + lane_x[i];
@@ -440,8 +458,6 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
       continue;
     }
     const MeshShading& mesh = meshes_[primary.hit.geomID[i]];
-    const Eigen::Vector3f dir(primary.ray.dir_x[i], primary.ray.dir_y[i], primary.ray.dir_z[i]);
-    normals[i] = FacingNormal(mesh, primary.hit.primID[i], primary.hit.u[i], primary.hit.v[i], dir);
     const float t = primary.ray.tfar[i];
     frame.range.data[pixel] = t;
     frame.depth_z.data[pixel] = t * table.z_over_range[pixel];
@@ -521,6 +537,11 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
 void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
                                  const uint64_t* keys, const HitNormals* normals, std::optional<Rng>* rngs,
                                  Eigen::Vector3f* radiance, TileStats* stats) const {
+  HitNormals sample_normals[kPacket];
+  if (!normals) {
+    FacingNormals(meshes_, hits, sample_normals);
+    normals = sample_normals;
+  }
   SurfacePoint points[kPacket];
   bool lit[kPacket];
   int lit_count = 0;
@@ -534,7 +555,7 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
     const float u = hits.hit.u[i], v = hits.hit.v[i], t = hits.ray.tfar[i];
     const Eigen::Vector3f dir(hits.ray.dir_x[i], hits.ray.dir_y[i], hits.ray.dir_z[i]);
     SurfacePoint& sp = points[i];
-    const HitNormals hit_normals = normals ? normals[i] : FacingNormal(mesh, prim, u, v, dir);
+    const HitNormals& hit_normals = normals[i];
     sp.n_geo = hit_normals.n_geo;
     sp.n = hit_normals.n;
     sp.p = Eigen::Vector3f(hits.ray.org_x[i], hits.ray.org_y[i], hits.ray.org_z[i]) + t * dir;
