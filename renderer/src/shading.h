@@ -150,20 +150,20 @@ inline Eigen::Vector3f BrdfCos(const SurfaceParams& surface, const Eigen::Vector
     const Eigen::Vector3f h_unnormalised = wo + wi;
     const float h_norm = h_unnormalised.norm();
     if (h_norm > 1e-6f) {
-      const Eigen::Vector3f h = h_unnormalised / h_norm;
-      const float n_dot_h = std::max(n.dot(h), 0.f);
-      const float v_dot_h = std::max(wo.dot(h), 0.f);
+      const float inv_h_norm = 1.f / h_norm;
+      const float n_dot_h = std::max(n.dot(h_unnormalised) * inv_h_norm, 0.f);
+      const float v_dot_h = std::max(wo.dot(h_unnormalised) * inv_h_norm, 0.f);
       const float a2 = surface.alpha * surface.alpha;
       const float denom = n_dot_h * n_dot_h * (a2 - 1.f) + 1.f;
-      const float d = a2 / (kPi * denom * denom);
       // Height-correlated Smith visibility, G / (4 n.l n.v), Heitz 2014.
       const float lambda_v = n_dot_l * std::sqrt(n_dot_v * n_dot_v * (1.f - a2) + a2);
       const float lambda_l = n_dot_v * std::sqrt(n_dot_l * n_dot_l * (1.f - a2) + a2);
-      const float vis = 0.5f / (lambda_v + lambda_l);
+      // D * V = a2 / (pi denom^2) * 0.5 / (lambda_v + lambda_l), one division.
+      const float d_vis = 0.5f * a2 / (kPi * denom * denom * (lambda_v + lambda_l));
       const float one_minus = 1.f - v_dot_h;
       const float one_minus2 = one_minus * one_minus;
       const float fresnel = surface.f0 + (1.f - surface.f0) * one_minus2 * one_minus2 * one_minus;
-      result.array() += d * vis * fresnel * n_dot_l;
+      result.array() += d_vis * fresnel * n_dot_l;
     }
   }
   return result;

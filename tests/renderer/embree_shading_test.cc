@@ -108,6 +108,22 @@ TEST(EmbreeShadingTest, ToneAndSrgbCurvesHitKnownValues) {
   EXPECT_LT(off_by_one, kMaxEncoderOffByOne);
 }
 
+// Normal incidence and normal light: GGX D = 1 / (pi alpha^2), Smith
+// V = 1 / 4, Fresnel = f0, so BRDF * cos = albedo / pi + f0 / (4 pi alpha^2).
+TEST(EmbreeShadingTest, BrdfAtNormalIncidenceHasTheClosedForm) {
+  const Eigen::Vector3f z = Eigen::Vector3f::UnitZ();
+  const shading::SurfaceParams surface = shading::MakeSurface({0.5f, 0.25f, 0.125f}, 0.5f, 0.04f);
+  const double alpha = 0.25;  // roughness^2
+  const Eigen::Vector3f value = shading::BrdfCos(surface, z, z, z);
+  const Eigen::Vector3f albedo(0.5f, 0.25f, 0.125f);
+  for (int k = 0; k < 3; ++k) {
+    const double expected = albedo[k] / std::numbers::pi + 0.04 / (4.0 * std::numbers::pi * alpha * alpha);
+    EXPECT_NEAR(value[k], expected, kRadianceRelTol * expected);
+  }
+  // Light from behind the surface reflects nothing.
+  EXPECT_EQ(shading::BrdfCos(surface, z, z, -z), Eigen::Vector3f::Zero());
+}
+
 TEST(EmbreeShadingTest, ToneMapOffClampsLinearValues) {
   Scene scene = WallScene(Matte({0.5f, 0.5f, 0.5f}));
   scene.ambient = 4.f;  // radiance 2: clipped to white without the curve
