@@ -1,11 +1,13 @@
 // End-to-end `generate` throughput: a 60-frame tour through the default
 // apartment at 640x480 and 320x240, fast preset, every per-frame file written
 // (rgb, depth, range), then the GT cloud, grid and manifest. Counters: frames
-// per second of the render -> write pipeline and of the whole run, and where
-// the thread time goes (render / sensor / encode+write) and the finalize step.
+// per second of the render -> write pipeline and of the whole run, where the
+// thread time goes (render / sensor / encode+write) and the finalize step, and
+// the dataset's size per frame.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -61,6 +63,12 @@ void BM_Generate(benchmark::State& state) {
   state.counters["encode_write_ms"] = 1e3 * total.write_s / frames;
   state.counters["finalize_ms"] = 1e3 * total.finalize_s / frames;
   state.counters["setup_ms"] = 1e3 * (total.wall_s - total.pipeline_s - total.finalize_s) / frames;
+  // What the speed costs on disk: encoder settings trade one for the other.
+  uintmax_t bytes = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "out")) {
+    if (entry.is_regular_file()) bytes += entry.file_size();
+  }
+  state.counters["kb_per_frame"] = static_cast<double>(bytes) / 1024.0 / kFrames;
   fs::remove_all(dir);
 }
 BENCHMARK(BM_Generate)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond)->Iterations(2);

@@ -1,9 +1,11 @@
 // PNG/EXR image I/O through OpenImageIO and the TUM depth encoding (see image.h).
 #include "simslam/core/image.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <initializer_list>
 #include <memory>
@@ -42,41 +44,79 @@ std::string OneLine(std::string message) {
 }
 
 constexpr const char* kFixedDateTime = "2000:01:01 00:00:00";
+// zlib level 1: ~3x faster than the default 6 for ~10% larger files, and
+// dataset generation is bound by PNG encoding.
 constexpr int kPngCompressionLevel = 1;
+// Every row filtered "up" (minus the row above) instead of libpng's per-row
+// trial of all five: RGB frames encode a third faster at the same size,
+// depth and id maps 2-3x faster (depth ~25% larger, still ~12 KB at 640x480).
+constexpr int kPngFilterUp = 0x20;  // libpng's PNG_FILTER_UP
+
+const char* ExrCompressionName(ExrCompression compression) {
+  switch (compression) {
+    case ExrCompression::kNone:
+      return "none";
+    case ExrCompression::kZip:
+      break;
+  }
+  return "zip:1";  // deflate level 1, as for PNG
+}
+
+// Where OpenImageIO writes a file in memory: straight into the string the
+// encoder returns, not a vector copied out afterwards.
+class StringOutput final : public OIIO::Filesystem::IOProxy {
+ public:
+  explicit StringOutput(std::string* bytes) : IOProxy("", Write), bytes_(bytes) {}
+  const char* proxytype() const override { return "simslam_string"; }
+  size_t write(const void* data, size_t size) override {
+    pwrite(data, size, m_pos);
+    m_pos += static_cast<int64_t>(size);
+    return size;
+  }
+  size_t pwrite(const void* data, size_t size, int64_t offset) override {
+    const auto at = static_cast<size_t>(offset);
+    if (at + size > bytes_->size()) bytes_->resize(at + size);
+    std::memcpy(bytes_->data() + at, data, size);
+    return size;
+  }
+  size_t size() const override { return bytes_->size(); }
+
+ private:
+  std::string* bytes_;
+};
 
 template <typename T>
-void WriteWithOiio(const std::string& path, const Image<T>& image, OIIO::TypeDesc type) {
+std::string EncodeWithOiio(const std::string& path, const Image<T>& image, OIIO::TypeDesc type,
+                           ExrCompression compression = ExrCompression::kZip) {
   SIMSLAM_CHECK(image.width > 0 && image.height > 0 && image.channels > 0);
   SIMSLAM_CHECK(image.data.size() == static_cast<size_t>(image.width) * image.height * image.channels);
-  EnsureParentDirectory(path);
-  const std::string temp = TempPathFor(path);
-  std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(temp);
+  std::string bytes;
+  StringOutput memory(&bytes);  // outlives the writer, which may still touch it when destroyed
+  std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
   if (!out) {
-    OIIO::geterror();  // consumed: the message names the temporary file
+    OIIO::geterror();  // consumed, so it cannot surface in a later message
     throw InputError(path + ": cannot write image: unknown image format '" +
                      std::filesystem::path(path).extension().string() + "'");
   }
-  if (!FormatHolds(out->format_name(), type)) {
-    throw InputError(path + ": format '" + out->format_name() + "' cannot store " + type.c_str() +
+  const std::string format = out->format_name();
+  if (!FormatHolds(format, type)) {
+    throw InputError(path + ": format '" + format + "' cannot store " + type.c_str() +
                      " pixels without loss");
+  }
+  if (!out->supports("ioproxy") || !out->set_ioproxy(&memory)) {
+    throw InputError(path + ": cannot write image: format '" + format + "' cannot be encoded in memory");
   }
   OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
   // OpenImageIO stamps the wall-clock time into EXR/TIFF headers; a fixed
   // value keeps same-input-same-bytes.
   spec.attribute("DateTime", kFixedDateTime);
-  // zlib level 1: ~3x faster than the default 6 for ~10% larger files, and
-  // dataset generation is bound by PNG encoding.
   spec.attribute("png:compressionLevel", kPngCompressionLevel);
-  const bool ok = out->open(temp, spec) && out->write_image(type, image.data.data()) && out->close();
-  if (!ok) {
-    const std::string why = OneLine(out->geterror());
-    out.reset();
-    std::error_code ec;
-    std::filesystem::remove(temp, ec);
-    throw InputError(path + ": cannot write image: " + why);
+  spec.attribute("png:filter", kPngFilterUp);
+  if (format == "openexr") spec.attribute("compression", ExrCompressionName(compression));
+  if (!(out->open(path, spec) && out->write_image(type, image.data.data()) && out->close())) {
+    throw InputError(path + ": cannot write image: " + OneLine(out->geterror()));
   }
-  out.reset();
-  CommitTempFile(temp, path);
+  return bytes;
 }
 
 std::string DescribeSpec(const OIIO::ImageSpec& spec) {
@@ -116,18 +156,30 @@ void ReadPixels(const std::string& path, OpenedImage& opened, OIIO::TypeDesc typ
 
 }  // namespace
 
-void WriteImage(const std::string& path, const ImageRgb8& image) {
+std::string EncodeImage(const std::string& path, const ImageRgb8& image) {
   SIMSLAM_CHECK(image.channels == 3);
-  WriteWithOiio(path, image, OIIO::TypeDesc::UINT8);
+  return EncodeWithOiio(path, image, OIIO::TypeDesc::UINT8);
+}
+
+std::string EncodeImage(const std::string& path, const ImageU16& image) {
+  SIMSLAM_CHECK(image.channels == 1);
+  return EncodeWithOiio(path, image, OIIO::TypeDesc::UINT16);
+}
+
+std::string EncodeImage(const std::string& path, const ImageF32& image, ExrCompression compression) {
+  return EncodeWithOiio(path, image, OIIO::TypeDesc::FLOAT, compression);
+}
+
+void WriteImage(const std::string& path, const ImageRgb8& image) {
+  WriteFileAtomic(path, EncodeImage(path, image));
 }
 
 void WriteImage(const std::string& path, const ImageU16& image) {
-  SIMSLAM_CHECK(image.channels == 1);
-  WriteWithOiio(path, image, OIIO::TypeDesc::UINT16);
+  WriteFileAtomic(path, EncodeImage(path, image));
 }
 
-void WriteImage(const std::string& path, const ImageF32& image) {
-  WriteWithOiio(path, image, OIIO::TypeDesc::FLOAT);
+void WriteImage(const std::string& path, const ImageF32& image, ExrCompression compression) {
+  WriteFileAtomic(path, EncodeImage(path, image, compression));
 }
 
 ImageRgb8 ReadImageRgb8(const std::string& path) {

@@ -69,10 +69,7 @@ std::string Associations(const std::vector<StampedPose>& poses, const char* dept
   return text;
 }
 
-FileRecord WriteRecorded(const std::string& path, const std::string& bytes) {
-  WriteFileAtomic(path, bytes);
-  return {bytes.size(), Fnv1a64(bytes.data(), bytes.size())};
-}
+FileRecord RecordOf(std::string_view bytes) { return {bytes.size(), Fnv1a64(bytes.data(), bytes.size())}; }
 
 }  // namespace
 
@@ -107,9 +104,11 @@ std::vector<std::string> FrameLayout::Files(const std::string& stamp) const {
   return files;
 }
 
-FileRecord HashFile(const std::string& path) {
-  const std::string bytes = ReadFileBytes(path);
-  return {bytes.size(), Fnv1a64(bytes.data(), bytes.size())};
+FileRecord HashFile(const std::string& path) { return RecordOf(ReadFileBytes(path)); }
+
+FileRecord WriteRecorded(const std::string& path, std::string_view bytes) {
+  WriteFileAtomic(path, bytes);
+  return RecordOf(bytes);
 }
 
 void WriteFrameMarker(const std::string& seq_dir, int index, const FileRecords& files) {

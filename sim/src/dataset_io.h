@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "simslam/core/tum.h"
@@ -38,6 +39,8 @@ struct FileRecord {
 using FileRecords = std::map<std::string, FileRecord>;  // relative path -> record, sorted
 
 FileRecord HashFile(const std::string& path);
+// Writes `bytes` atomically and records them, without reading the file back.
+FileRecord WriteRecorded(const std::string& path, std::string_view bytes);
 
 // .simslam/frames/<index>.json, written after every file of the frame is
 // committed: a frame counts as done only with its marker.

@@ -193,19 +193,26 @@ struct FrameJob {
   FileRecords files;
 };
 
+// Encodes in memory, writes, and records the bytes written.
+template <typename Image, typename... Options>
+void WriteFrameImage(const Sequence& seq, const std::string& relative, const Image& image, FileRecords* files,
+                     Options... options) {
+  const std::string path = Join(seq.dir, relative);
+  (*files)[relative] = WriteRecorded(path, EncodeImage(path, image, options...));
+}
+
 void WriteFrame(Run& run, Sequence& seq, FrameJob& job) {
   const std::string& stamp = seq.stamps[static_cast<size_t>(job.index)];
   const Frame& frame = job.frame;
   const ImageU16 depth = EncodeDepth(frame.depth_z);
-  WriteImage(Join(seq.dir, "rgb/" + stamp + ".png"), frame.rgb);
-  WriteImage(Join(seq.dir, "depth/" + stamp + ".png"), depth);
-  if (run.layout.range) WriteImage(Join(seq.dir, "range/" + stamp + ".exr"), frame.range);
-  if (run.layout.normals) WriteImage(Join(seq.dir, "normals/" + stamp + ".exr"), frame.normal);
-  if (run.layout.instance) WriteImage(Join(seq.dir, "instance/" + stamp + ".png"), frame.instance);
-  for (const std::string& relative : run.layout.Files(stamp)) {
-    if (relative.starts_with("depth_sensor/")) continue;  // written by the sensor step
-    job.files[relative] = HashFile(Join(seq.dir, relative));
+  WriteFrameImage(seq, "rgb/" + stamp + ".png", frame.rgb, &job.files);
+  WriteFrameImage(seq, "depth/" + stamp + ".png", depth, &job.files);
+  // Range mantissas are noise to deflate: it saved ~8% at ~15x the encode time.
+  if (run.layout.range) {
+    WriteFrameImage(seq, "range/" + stamp + ".exr", frame.range, &job.files, ExrCompression::kNone);
   }
+  if (run.layout.normals) WriteFrameImage(seq, "normals/" + stamp + ".exr", frame.normal, &job.files);
+  if (run.layout.instance) WriteFrameImage(seq, "instance/" + stamp + ".png", frame.instance, &job.files);
   const ImageF32 range = run.layout.range ? frame.range : RangeFromDepth(depth, run.rays);
   job.voxels =
       VoxelizeFrame(static_cast<uint32_t>(job.index), range, frame.rgb, run.rays,
@@ -219,9 +226,7 @@ void ApplyStatelessSensors(Run& run, Sequence& seq, FrameJob& job) {
   if (seq.sensor.depth_enabled()) {
     const ImageF32 noisy = ApplyDepthSensorModel(seq.sensor.depth, job.frame, run.rays,
                                                  seq.T_world_camera[index], static_cast<uint64_t>(job.index));
-    const std::string relative = "depth_sensor/" + seq.stamps[index] + ".png";
-    WriteImage(Join(seq.dir, relative), EncodeDepth(noisy));
-    job.files[relative] = HashFile(Join(seq.dir, relative));
+    WriteFrameImage(seq, "depth_sensor/" + seq.stamps[index] + ".png", EncodeDepth(noisy), &job.files);
   }
   if (seq.sensor.rgb_enabled() && !seq.sensor.stateful()) {
     AutoExposure exposure(seq.sensor.rgb.auto_exposure);

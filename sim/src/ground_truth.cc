@@ -5,8 +5,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <tuple>
+#include <utility>
 
 #include "simslam/core/error.h"
 #include "simslam/core/rng.h"
@@ -85,6 +87,87 @@ uint64_t PackCell(const Eigen::Vector3d& cell) {
   return key;
 }
 
+// Axis `axis` (0 = x, the most significant) of a packed key.
+uint64_t KeyField(uint64_t key, int axis) { return (key >> ((2 - axis) * kKeyBits)) & kKeyMask; }
+
+// Keys of one frame renumbered from its smallest cell on each axis and packed
+// with just the bits the frame spans: a few radix passes sort them instead
+// of six. Packing x, y, z in that order keeps the order of the full keys.
+class CompactKeys {
+ public:
+  CompactKeys() { lo_.fill(kKeyMask); }
+  void Extend(uint64_t key) {
+    for (int axis = 0; axis < 3; ++axis) {
+      lo_[axis] = std::min(lo_[axis], KeyField(key, axis));
+      hi_[axis] = std::max(hi_[axis], KeyField(key, axis));
+    }
+  }
+  // Call after the last Extend.
+  void Freeze() {
+    for (int axis = 0; axis < 3; ++axis) bits_[axis] = std::bit_width(hi_[axis] - lo_[axis]);
+  }
+  int bits() const { return bits_[0] + bits_[1] + bits_[2]; }
+  uint64_t Compact(uint64_t key) const {
+    uint64_t compact = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      compact = (compact << bits_[axis]) | (KeyField(key, axis) - lo_[axis]);
+    }
+    return compact;
+  }
+  uint64_t Full(uint64_t compact) const {
+    uint64_t key = 0;
+    int shift = bits();
+    for (int axis = 0; axis < 3; ++axis) {
+      shift -= bits_[axis];
+      const uint64_t field = (compact >> shift) & ((uint64_t{1} << bits_[axis]) - 1);
+      key = (key << kKeyBits) | (field + lo_[axis]);
+    }
+    return key;
+  }
+
+ private:
+  std::array<uint64_t, 3> lo_{}, hi_{};
+  std::array<int, 3> bits_{};
+};
+
+// A pixel that hit something, as its voxel's representative would hold it.
+struct PixelSample {
+  double distance2;
+  Eigen::Vector3f p_world;
+  uint32_t pixel;
+};
+
+// What the sort moves: 16 bytes a record instead of a 40-byte (key, VoxelPoint).
+struct SortRecord {
+  uint64_t key;
+  uint32_t sample;
+};
+
+constexpr int kRadixBits = 11;  // 2048 buckets: a pass's counts stay in L1
+constexpr size_t kRadixBuckets = size_t{1} << kRadixBits;
+constexpr uint64_t kRadixMask = kRadixBuckets - 1;
+
+// LSD radix sort on the low `key_bits` bits of the keys.
+void RadixSortByKey(int key_bits, std::vector<SortRecord>* records) {
+  const int passes = (key_bits + kRadixBits - 1) / kRadixBits;
+  std::vector<std::array<uint32_t, kRadixBuckets>> counts(static_cast<size_t>(passes));
+  for (auto& c : counts) c.fill(0);
+  for (const SortRecord& r : *records) {
+    for (int pass = 0; pass < passes; ++pass) ++counts[pass][(r.key >> (pass * kRadixBits)) & kRadixMask];
+  }
+  std::vector<SortRecord> scratch(records->size());
+  for (int pass = 0; pass < passes; ++pass) {
+    std::array<uint32_t, kRadixBuckets>& offsets = counts[pass];
+    // A digit every record shares moves nothing.
+    if (std::find(offsets.begin(), offsets.end(), records->size()) != offsets.end()) continue;
+    uint32_t sum = 0;
+    for (uint32_t& offset : offsets) sum += std::exchange(offset, sum);
+    const int shift = pass * kRadixBits;
+    for (const SortRecord& r : *records) scratch[offsets[(r.key >> shift) & kRadixMask]++] = r;
+    records->swap(scratch);
+  }
+}
+
 }  // namespace
 
 uint64_t VoxelKey(const Eigen::Vector3d& p, double voxel_size) { return PackCell(VoxelCell(p, voxel_size)); }
@@ -93,33 +176,89 @@ FrameVoxels VoxelizeFrame(uint32_t frame_index, const ImageF32& range, const Ima
                           const RayTable& rays, const SE3d& T_world_camera, double voxel_size) {
   SIMSLAM_CHECK(range.width == rays.width && range.height == rays.height && range.channels == 1);
   SIMSLAM_CHECK(rgb.width == rays.width && rgb.height == rays.height && rgb.channels == 3);
+  // Neighbouring pixels mostly share voxels: a pixel whose left or upper
+  // neighbour's record has its key merges into that record at once (the
+  // better sample stays; on a tie the earlier pixel), so the sort moves a
+  // fraction of the pixels. Sample k is record k's best until the sort.
+  constexpr uint32_t kNone = UINT32_MAX;
+  const auto width = static_cast<size_t>(range.width);
+  std::vector<uint32_t> above(width, kNone);              // per column: the record its last pixel went to
+  std::vector<std::pair<uint32_t, Eigen::Vector3f>> row;  // one row's hits: pixel, float position
+  row.reserve(width);
+  std::vector<PixelSample> samples;
+  std::vector<SortRecord> records;
+  samples.reserve(range.data.size());  // address space only: pages are touched as records come
+  records.reserve(range.data.size());
+  CompactKeys compact;
+  for (size_t row_start = 0; row_start < range.data.size(); row_start += width) {
+    row.clear();
+    for (size_t i = row_start; i < row_start + width; ++i) {
+      const float r = range.data[i];
+      if (!(r > 0.f) || !std::isfinite(r)) continue;
+      const Eigen::Vector3f p_camera = rays.directions[i] * r;
+      row.emplace_back(static_cast<uint32_t>(i), (T_world_camera * p_camera.cast<double>()).cast<float>());
+    }
+    // Cells and distances come from the stored float positions, in a pass of
+    // their own, so they are those of the float points the cloud writes (a
+    // fused loop was seen to use the unrounded double position for some axes
+    // under GCC 12 -O3, and then picked other winners).
+    uint32_t left = kNone;
+    for (const auto& [pixel, p_world] : row) {
+      const Eigen::Vector3d p = p_world.cast<double>();
+      const Eigen::Vector3d cell = VoxelCell(p, voxel_size);
+      if (!Representable(static_cast<int64_t>(cell.x())) || !Representable(static_cast<int64_t>(cell.y())) ||
+          !Representable(static_cast<int64_t>(cell.z()))) {
+        continue;  // beyond +-10 km at 1 cm voxels: no indoor scene reaches it
+      }
+      const uint64_t key = PackCell(cell);
+      const PixelSample sample{(p - (cell.array() + 0.5).matrix() * voxel_size).squaredNorm(), p_world,
+                               pixel};
+      uint32_t& up = above[pixel - row_start];
+      uint32_t target = kNone;
+      if (left != kNone && records[left].key == key) {
+        target = left;
+      } else if (up != kNone && records[up].key == key) {
+        target = up;
+      }
+      if (target == kNone) {
+        target = static_cast<uint32_t>(records.size());
+        compact.Extend(key);
+        records.push_back({key, target});
+        samples.push_back(sample);
+      } else if (sample.distance2 < samples[target].distance2) {
+        samples[target] = sample;
+      }
+      left = up = target;
+    }
+  }
+  if (records.empty()) return {};
+  compact.Freeze();
+  for (SortRecord& r : records) r.key = compact.Compact(r.key);
+  RadixSortByKey(compact.bits(), &records);
+
+  // Each run of one key keeps its best sample; one frame saw them all, so
+  // BetterThan reduces to (distance2, pixel).
+  size_t distinct = 0;
+  for (size_t k = 0; k < records.size(); ++k) distinct += k == 0 || records[k].key != records[k - 1].key;
   FrameVoxels voxels;
-  voxels.reserve(range.data.size());
-  for (size_t i = 0; i < range.data.size(); ++i) {
-    const float r = range.data[i];
-    if (!(r > 0.f) || !std::isfinite(r)) continue;
-    const Eigen::Vector3f p_camera = rays.directions[i] * r;
-    const Eigen::Vector3f p_world = (T_world_camera * p_camera.cast<double>()).cast<float>();
-    const Eigen::Vector3d p = p_world.cast<double>();
-    const Eigen::Vector3d cell = VoxelCell(p, voxel_size);
-    if (!Representable(static_cast<int64_t>(cell.x())) || !Representable(static_cast<int64_t>(cell.y())) ||
-        !Representable(static_cast<int64_t>(cell.z()))) {
-      continue;  // beyond +-10 km at 1 cm voxels: no indoor scene reaches it
+  voxels.reserve(distinct);
+  for (size_t begin = 0, end = 0; begin < records.size(); begin = end) {
+    const PixelSample* best = &samples[records[begin].sample];
+    for (end = begin + 1; end < records.size() && records[end].key == records[begin].key; ++end) {
+      const PixelSample& candidate = samples[records[end].sample];
+      if (std::tie(candidate.distance2, candidate.pixel) < std::tie(best->distance2, best->pixel)) {
+        best = &candidate;
+      }
     }
     VoxelPoint point;
-    point.distance2 = (p - (cell.array() + 0.5).matrix() * voxel_size).squaredNorm();
+    point.distance2 = best->distance2;
     point.frame = frame_index;
-    point.pixel = static_cast<uint32_t>(i);
-    point.p_world = p_world;
+    point.pixel = best->pixel;
+    point.p_world = best->p_world;
+    const size_t i = best->pixel;
     point.color = {rgb.data[3 * i], rgb.data[3 * i + 1], rgb.data[3 * i + 2]};
-    voxels.emplace_back(PackCell(cell), point);
+    voxels.emplace_back(compact.Full(records[begin].key), point);
   }
-  std::sort(voxels.begin(), voxels.end(), [](const auto& a, const auto& b) {
-    return a.first != b.first ? a.first < b.first : a.second.BetterThan(b.second);
-  });
-  voxels.erase(std::unique(voxels.begin(), voxels.end(),
-                           [](const auto& a, const auto& b) { return a.first == b.first; }),
-               voxels.end());
   return voxels;
 }
 

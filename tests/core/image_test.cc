@@ -1,5 +1,6 @@
-// Image I/O round trips (PNG 8/16-bit, EXR float), format checks on read, and
-// the TUM depth encoding's known answers.
+// Image I/O round trips (PNG 8/16-bit, EXR float, compressed or not), encoded
+// bytes equal to the written file's, format checks on read, and the TUM depth
+// encoding's known answers.
 #include "simslam/core/image.h"
 
 #include <OpenImageIO/imageio.h>
@@ -75,6 +76,39 @@ TEST_F(ImageTest, F32ThreeChannelExrRoundTrip) {
   EXPECT_EQ(ReadImageF32(Path("n.exr"), 3), normals);
   EXPECT_THAT(InputErrorMessage([&] { ReadImageF32(Path("n.exr"), 1); }),
               HasSubstr("expected a float 1-channel image, got 32-bit float 3-channel"));
+}
+
+TEST_F(ImageTest, UncompressedExrRoundTripIsBitExact) {
+  ImageF32 range(7, 5, 1);
+  for (size_t i = 0; i < range.data.size(); ++i) range.data[i] = 0.3f + 1e-7f * static_cast<float>(i * i);
+  range.data[3] = std::numeric_limits<float>::denorm_min();
+  WriteImage(Path("r.exr"), range, ExrCompression::kNone);
+  EXPECT_EQ(ReadImageF32(Path("r.exr")), range);
+  ImageF32 normals(3, 2, 3, -0.25f);
+  WriteImage(Path("n.exr"), normals, ExrCompression::kNone);
+  EXPECT_EQ(ReadImageF32(Path("n.exr"), 3), normals);
+}
+
+// Frames are hashed from the encoded bytes instead of being read back, so
+// the bytes must be the file's, and the same for the same image.
+TEST_F(ImageTest, EncodedBytesAreTheWrittenFileAndRepeat) {
+  ImageRgb8 rgb(17, 9, 3);
+  for (size_t i = 0; i < rgb.data.size(); ++i) rgb.data[i] = static_cast<uint8_t>((i * 131) % 251);
+  ImageU16 depth(17, 9, 1);
+  for (size_t i = 0; i < depth.data.size(); ++i) depth.data[i] = static_cast<uint16_t>(5000 + 37 * i);
+  ImageF32 range(17, 9, 1);
+  for (size_t i = 0; i < range.data.size(); ++i) range.data[i] = 1.0f + 0.001f * static_cast<float>(i);
+  WriteImage(Path("rgb.png"), rgb);
+  WriteImage(Path("depth.png"), depth);
+  WriteImage(Path("range.exr"), range, ExrCompression::kNone);
+  WriteImage(Path("zip.exr"), range);
+  EXPECT_EQ(EncodeImage(Path("rgb.png"), rgb), ReadFileBytes(Path("rgb.png")));
+  EXPECT_EQ(EncodeImage(Path("depth.png"), depth), ReadFileBytes(Path("depth.png")));
+  EXPECT_EQ(EncodeImage(Path("range.exr"), range, ExrCompression::kNone), ReadFileBytes(Path("range.exr")));
+  EXPECT_EQ(EncodeImage(Path("zip.exr"), range), ReadFileBytes(Path("zip.exr")));
+  EXPECT_NE(ReadFileBytes(Path("zip.exr")), ReadFileBytes(Path("range.exr")));
+  EXPECT_EQ(ReadImageU16(Path("depth.png")), depth);
+  EXPECT_EQ(ReadImageF32(Path("zip.exr")), range);
 }
 
 // OpenImageIO stamped the wall-clock time into EXR headers, so datasets

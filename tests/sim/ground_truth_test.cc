@@ -1,7 +1,8 @@
 // Known answers for the ground-truth builders: the voxel representative is
-// the point nearest the voxel centre whatever the insertion order, grids
-// classify band/floor points as written down, IoU of known cell sets, and
-// surface samples have the requested density on the triangle.
+// the point nearest the voxel centre whatever the insertion order, a frame's
+// voxels match a plain sort's on random frames, grids classify band/floor
+// points as written down, IoU of known cell sets, and surface samples have
+// the requested density on the triangle.
 #include "simslam/sim/ground_truth.h"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <cmath>
 
 #include "simslam/core/camera.h"
+#include "simslam/core/rng.h"
 
 namespace simslam {
 namespace {
@@ -88,6 +90,90 @@ TEST(VoxelCloudTest, PixelsWithoutARangeAddNothing) {
   Strip strip;
   strip.range.data = {0.f, std::nanf(""), -1.f, 0.f};
   EXPECT_TRUE(VoxelizeFrame(0, strip.range, strip.rgb, strip.rays, SE3d(), kVoxel).empty());
+}
+
+// The plainest VoxelizeFrame: every pixel's candidate, sorted by key and
+// then BetterThan, the first of each key kept. Positions are stored as
+// floats before keys and distances are taken from them, as the real one does.
+FrameVoxels ReferenceVoxelizeFrame(uint32_t frame, const ImageF32& range, const ImageRgb8& rgb,
+                                   const RayTable& rays, const SE3d& T_world_camera, double voxel_size) {
+  std::vector<std::pair<size_t, Eigen::Vector3f>> hits;
+  for (size_t i = 0; i < range.data.size(); ++i) {
+    const float r = range.data[i];
+    if (!(r > 0.f) || !std::isfinite(r)) continue;
+    const Eigen::Vector3f p_camera = rays.directions[i] * r;
+    hits.emplace_back(i, (T_world_camera * p_camera.cast<double>()).cast<float>());
+  }
+  FrameVoxels voxels;
+  for (const auto& [i, p_world] : hits) {
+    const Eigen::Vector3d p = p_world.cast<double>();
+    const Eigen::Vector3d cell = (p / voxel_size).array().floor();
+    VoxelPoint point;
+    point.distance2 = (p - (cell.array() + 0.5).matrix() * voxel_size).squaredNorm();
+    point.frame = frame;
+    point.pixel = static_cast<uint32_t>(i);
+    point.p_world = p_world;
+    point.color = {rgb.data[3 * i], rgb.data[3 * i + 1], rgb.data[3 * i + 2]};
+    voxels.emplace_back(VoxelKey(p, voxel_size), point);
+  }
+  std::sort(voxels.begin(), voxels.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : a.second.BetterThan(b.second);
+  });
+  voxels.erase(std::unique(voxels.begin(), voxels.end(),
+                           [](const auto& a, const auto& b) { return a.first == b.first; }),
+               voxels.end());
+  return voxels;
+}
+
+TEST(VoxelizeFrameTest, KeepsTheSameWinnersAsAPlainSortOnRandomFrames) {
+  constexpr int kWidth = 37, kHeight = 23;
+  Rng rng(11);
+  for (int trial = 0; trial < 40; ++trial) {
+    // Rays in a cone around +z; some pixels repeat another's ray so that two
+    // candidates tie exactly and the lower pixel must win, next to it or not.
+    RayTable rays;
+    rays.width = kWidth;
+    rays.height = kHeight;
+    for (int i = 0; i < kWidth * kHeight; ++i) {
+      const bool repeat = i > 0 && rng.Bernoulli(0.1);
+      const Eigen::Vector3f d = repeat ? rays.directions[static_cast<size_t>(rng.UniformInt(0, i - 1))]
+                                       : Eigen::Vector3f(static_cast<float>(rng.Uniform(-0.6, 0.6)),
+                                                         static_cast<float>(rng.Uniform(-0.4, 0.4)), 1.f)
+                                             .normalized();
+      rays.directions.push_back(d);
+      rays.z_over_range.push_back(d.z());
+    }
+    ImageF32 range(kWidth, kHeight, 1);
+    ImageRgb8 rgb(kWidth, kHeight, 3);
+    for (size_t i = 0; i < range.data.size(); ++i) {
+      const double u = rng.Uniform();
+      // A few range levels, so many pixels share voxels; and pixels without a hit.
+      range.data[i] = u < 0.05   ? 0.f
+                      : u < 0.07 ? std::nanf("")
+                      : u < 0.08 ? INFINITY
+                      : u < 0.09 ? -1.f
+                                 : static_cast<float>(0.5 + 0.25 * rng.UniformInt(0, 8));
+    }
+    for (uint8_t& c : rgb.data) c = static_cast<uint8_t>(rng.UniformInt(0, 255));
+    const SE3d T_world_camera(
+        Eigen::Quaterniond(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)),
+        Eigen::Vector3d(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-1, 2)));
+    const double voxel = trial % 2 ? 0.01 : rng.Uniform(0.02, 0.5);
+    const auto frame = static_cast<uint32_t>(trial);
+    const FrameVoxels expected = ReferenceVoxelizeFrame(frame, range, rgb, rays, T_world_camera, voxel);
+    const FrameVoxels actual = VoxelizeFrame(frame, range, rgb, rays, T_world_camera, voxel);
+    ASSERT_EQ(actual.size(), expected.size()) << "trial " << trial;
+    for (size_t k = 0; k < expected.size(); ++k) {
+      const VoxelPoint& a = actual[k].second;
+      const VoxelPoint& e = expected[k].second;
+      ASSERT_EQ(actual[k].first, expected[k].first) << "trial " << trial << ", voxel " << k;
+      ASSERT_EQ(a.pixel, e.pixel) << "trial " << trial << ", voxel " << k;
+      ASSERT_EQ(a.distance2, e.distance2);
+      ASSERT_EQ(a.frame, e.frame);
+      ASSERT_EQ(a.p_world, e.p_world);
+      ASSERT_EQ(a.color, e.color);
+    }
+  }
 }
 
 TEST(OccupancyGridTest, BandPointsOccupyFloorPointsFreeTheRestIsUnknown) {

@@ -31,11 +31,24 @@ using ImageRgb8 = Image<uint8_t>;  // 3 channels, sRGB
 using ImageU16 = Image<uint16_t>;  // 1 channel: TUM depth (x5000) or instance ids
 using ImageF32 = Image<float>;     // 1 channel depth/range in metres, or 3-channel normals
 
-// Writers pick the format from the extension (.png, .exr, .pgm, ...) and write
-// atomically (temporary file, then rename). Throw InputError on failure.
+// Lossless EXR compression of float images: what pays depends on the content.
+enum class ExrCompression {
+  kZip,   // deflate, level 1: piecewise-constant maps such as normals shrink ~70x
+  kNone,  // metric range and depth: their mantissas are noise to deflate (~8% saved at ~15x the time)
+};
+
+// Encoders return the bytes of the file `path` names, in the format its
+// extension picks (.png, .exr, .pgm, ...), built in memory; the same image
+// gives the same bytes. Writers write those atomically (temporary file, then
+// rename). Both throw InputError on failure.
+std::string EncodeImage(const std::string& path, const ImageRgb8& image);
+std::string EncodeImage(const std::string& path, const ImageU16& image);
+std::string EncodeImage(const std::string& path, const ImageF32& image,  // EXR: float32
+                        ExrCompression compression = ExrCompression::kZip);
 void WriteImage(const std::string& path, const ImageRgb8& image);
 void WriteImage(const std::string& path, const ImageU16& image);
-void WriteImage(const std::string& path, const ImageF32& image);  // EXR: float32
+void WriteImage(const std::string& path, const ImageF32& image,
+                ExrCompression compression = ExrCompression::kZip);
 
 // Readers check channel count and bit depth against what the caller expects
 // and throw InputError naming the file on mismatch or corruption.
