@@ -174,6 +174,10 @@ struct SlamSystem::Impl {
           const int previous_reference = reference;
           reference = found->first;
           relocalized = TrackLocalMap(f, found->second);
+          // A place seen elsewhere (repeated furniture, textures) can match
+          // as well as the right one; the camera cannot have got there
+          // faster than it moves.
+          if (relocalized && !PlausibleMotion(relocalized->first, t_ns)) relocalized.reset();
           if (!relocalized) reference = previous_reference;
         }
         if (relocalized) {
