@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -235,14 +236,35 @@ void ApplyStatelessSensors(Run& run, Sequence& seq, FrameJob& job) {
   }
 }
 
-// Frame `index` through the configured shutter: one render at the frame's
-// pose, or motion blur over the exposure and/or rolling shutter over the
-// readout, both centred on the timestamp, with poses along the trajectory.
-Frame RenderThroughShutter(Run& run, Renderer& renderer, const Sequence& seq, int index) {
+// Frames cycle from the writers back to the renderer: rendering into a used
+// Frame skips allocating and page-faulting its ~12 MB of images at 640x480,
+// which cost about as much system time as the PNG encoding.
+class FramePool {
+ public:
+  Frame Take() {
+    std::lock_guard lock(mutex_);
+    if (free_.empty()) return Frame();
+    Frame frame = std::move(free_.back());
+    free_.pop_back();
+    return frame;
+  }
+  void Give(Frame frame) {
+    std::lock_guard lock(mutex_);
+    free_.push_back(std::move(frame));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<Frame> free_;
+};
+
+// Frame `index` with motion blur over the exposure and/or rolling shutter
+// over the readout, both centred on the timestamp, with poses along the
+// trajectory.
+Frame RenderMovingShutter(Run& run, Renderer& renderer, const Sequence& seq, int index) {
   const ShutterOptions& shutter = seq.sensor.shutter;
   const CameraModel& camera = run.config.camera;
   const SE3d& T_world_camera = seq.T_world_camera[static_cast<size_t>(index)];
-  if (!shutter.blur() && !shutter.rolling()) return renderer.Render(camera, T_world_camera);
   const int64_t t_ns = seq.poses[static_cast<size_t>(index)].t_ns;
   const auto pose_at = [&](double offset_s) {
     return TrajectoryPoseAt(seq.poses, t_ns + static_cast<int64_t>(std::llround(offset_s * 1e9)));
@@ -270,11 +292,23 @@ Frame RenderThroughShutter(Run& run, Renderer& renderer, const Sequence& seq, in
   return frame;
 }
 
+// Frame `index` through the configured shutter into *out: one render at the
+// frame's pose (reusing *out's images), or the moving shutter.
+void RenderThroughShutter(Run& run, Renderer& renderer, const Sequence& seq, int index, Frame* out) {
+  const ShutterOptions& shutter = seq.sensor.shutter;
+  if (shutter.blur() || shutter.rolling()) {
+    *out = RenderMovingShutter(run, renderer, seq, index);
+    return;
+  }
+  renderer.Render(run.config.camera, seq.T_world_camera[static_cast<size_t>(index)], out);
+}
+
 void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector<int>& pending) {
   if (pending.empty()) return;
   Progress progress(seq.label, static_cast<int>(pending.size()), run.options.progress);
   std::optional<AutoExposure> exposure;
   if (seq.sensor.stateful()) exposure.emplace(seq.sensor.rgb.auto_exposure);
+  FramePool frames;
   size_t next = 0;
   const int tokens = kTokensPerThread * std::max(1, tbb::this_task_arena::max_concurrency());
   using JobPtr = std::shared_ptr<FrameJob>;
@@ -292,7 +326,8 @@ void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector
         return job;
       }) & tbb::make_filter<JobPtr, JobPtr>(tbb::filter_mode::serial_in_order, [&](JobPtr job) {
         const Clock::time_point start = Clock::now();
-        job->frame = RenderThroughShutter(run, renderer, seq, job->index);
+        job->frame = frames.Take();
+        RenderThroughShutter(run, renderer, seq, job->index, &job->frame);
         Timers::Add(&run.timers.render_ns, start);
         if (exposure) {
           const Clock::time_point sensor_start = Clock::now();
@@ -309,7 +344,7 @@ void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector
         WriteFrame(run, seq, *job);
         WriteFrameMarker(seq.dir, job->index, job->files);
         Timers::Add(&run.timers.write_ns, write_start);
-        job->frame = Frame();  // free the images before the serial stage
+        frames.Give(std::move(job->frame));  // back to the renderer before the serial stage
         return job;
       }) & tbb::make_filter<JobPtr, void>(tbb::filter_mode::serial_in_order, [&](JobPtr job) {
         const auto index = static_cast<size_t>(job->index);
