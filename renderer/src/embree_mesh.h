@@ -1,6 +1,6 @@
 // Embree helpers shared by the ray tracer, its precomputed light visibility
 // and the rasterizer's light-culling pass: uploading a scene Mesh into a
-// triangle geometry, and one occlusion segment.
+// triangle geometry, filling a packet's lane, and one occlusion segment.
 #pragma once
 
 #include <embree3/rtcore.h>
@@ -24,6 +24,23 @@ inline RTCGeometry NewTriangleGeometry(RTCDevice device, const Mesh& mesh) {
     for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
   }
   return geometry;
+}
+
+// Lane `lane` of a ray packet: from `origin` along unit `dir` up to `tfar`.
+inline void SetRay(RTCRay16* rays, int lane, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir,
+                   float tfar, unsigned mask) {
+  rays->org_x[lane] = origin.x();
+  rays->org_y[lane] = origin.y();
+  rays->org_z[lane] = origin.z();
+  rays->dir_x[lane] = dir.x();
+  rays->dir_y[lane] = dir.y();
+  rays->dir_z[lane] = dir.z();
+  rays->tnear[lane] = 0.f;
+  rays->tfar[lane] = tfar;
+  rays->time[lane] = 0.f;
+  rays->mask[lane] = mask;
+  rays->id[lane] = static_cast<unsigned>(lane);
+  rays->flags[lane] = 0;
 }
 
 // True when the segment from `from` along unit `dir` up to `tfar` meets no

@@ -115,22 +115,6 @@ struct TileStats {
   uint64_t back_face_hits = 0;
 };
 
-void SetRay(RTCRay16* rays, int lane, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float tfar,
-            unsigned mask) {
-  rays->org_x[lane] = origin.x();
-  rays->org_y[lane] = origin.y();
-  rays->org_z[lane] = origin.z();
-  rays->dir_x[lane] = dir.x();
-  rays->dir_y[lane] = dir.y();
-  rays->dir_z[lane] = dir.z();
-  rays->tnear[lane] = 0.f;
-  rays->tfar[lane] = tfar;
-  rays->time[lane] = 0.f;
-  rays->mask[lane] = mask;
-  rays->id[lane] = static_cast<unsigned>(lane);
-  rays->flags[lane] = 0;
-}
-
 // The normals of a camera-ray hit.
 struct HitNormals {
   Eigen::Vector3f n_geo;   // geometric normal, facing the ray origin

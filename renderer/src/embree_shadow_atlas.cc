@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 
+#include "embree_mesh.h"
+
 namespace simslam {
 namespace {
 
@@ -209,18 +211,7 @@ ShadowAtlas::ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene
                       ++clear[q];  // the light point is within the offset: nothing between
                     }
                   }
-                  rays.org_x[lane] = from.x();
-                  rays.org_y[lane] = from.y();
-                  rays.org_z[lane] = from.z();
-                  rays.dir_x[lane] = dir.x();
-                  rays.dir_y[lane] = dir.y();
-                  rays.dir_z[lane] = dir.z();
-                  rays.tnear[lane] = 0.f;
-                  rays.tfar[lane] = tfar;
-                  rays.time[lane] = 0.f;
-                  rays.mask[lane] = occluder_mask;
-                  rays.id[lane] = static_cast<unsigned>(lane);
-                  rays.flags[lane] = 0;
+                  SetRay(&rays, lane, from, dir, tfar, occluder_mask);
                 }
                 RTCIntersectContext context;
                 rtcInitIntersectContext(&context);
