@@ -134,9 +134,9 @@ struct SurfacePoint {
 
 // Unit normals of every lane's hit in a packet, turned to face the ray. The
 // geometric normal is Embree's Ng, (v1 - v0) x (v2 - v0) of the hit triangle,
-// normalised for all lanes at once in SIMD (reading it from the hit also
-// saves a per-pixel load of the mesh's face normal); only meshes with smooth
-// vertex normals then interpolate theirs lane by lane. Lanes that missed get
+// normalised for all lanes at once in SIMD (lane by lane, the square root and
+// division were a fifth of a GT-only frame); only meshes with smooth vertex
+// normals then interpolate theirs lane by lane. Lanes that missed get
 // garbage and must not be read.
 void FacingNormals(const std::vector<MeshShading>& meshes, const RTCRayHit16& hits, HitNormals* out) {
   using Lanes = Eigen::Array<float, kPacket, 1>;

@@ -51,7 +51,6 @@ class ShadowAtlas {
               bool soft_area_lights, float patch_size);
 
   bool empty() const { return patches_.empty(); }
-  size_t patch_count() const { return patches_.size(); }
   // The patch of the hit (geometry, primitive, Embree barycentrics u, v).
   Visibility At(unsigned geom_id, unsigned prim_id, float u, float v) const {
     const TrianglePatches& t = triangles_[first_triangle_[geom_id] + prim_id];
