@@ -24,6 +24,7 @@ constexpr float kGrazing = 1e-3f;
 // Bounds on memory (16 bytes a patch): a scene that needs more gets coarser
 // patches.
 constexpr size_t kMaxPatches = size_t{1} << 23;
+constexpr size_t kMaxAtlasTriangles = kMaxPatches / 4;
 constexpr int kMaxSide = 4096;  // patches along one triangle edge
 constexpr int kPacket = 16;     // rays per rtcOccluded16 packet
 // Lattice points of the neighbourhood a patch's verdict needs: its corners
@@ -97,6 +98,11 @@ ShadowAtlas::ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene
                          bool soft_area_lights, float patch_size) {
   const int light_count = static_cast<int>(lights.size());
   if (light_count == 0 || light_count > kMaxLights || !(patch_size > 0.f)) return;
+  // Every triangle has at least one patch, so coarsening can only fit
+  // meshes of up to kMaxPatches triangles; bigger ones trace every light.
+  size_t triangle_count = 0;
+  for (const Mesh& mesh : scene.meshes) triangle_count += mesh.triangles.size();
+  if (triangle_count > kMaxAtlasTriangles) return;
 
   std::vector<std::vector<Eigen::Vector3f>> targets;
   for (const auto& light : lights) targets.push_back(LightTargetPoints(light, soft_area_lights));

@@ -41,11 +41,12 @@ class ShadowAtlas {
   ShadowAtlas() = default;
   // `soft_area_lights`: shading samples the whole area of area lights (else
   // only their centre, as hard shadows do). Scenes with more than 64 lights
-  // get no atlas. The lattice points see a light when segments from them to
-  // its centre (and, for soft area lights, its corners) are unoccluded by
-  // `occluder_mask` geometry; a patch keeps a verdict only when the lattice
-  // points of its 4x4 neighbourhood all agree, so a shadow feature must be
-  // narrower than a patch to slip between them.
+  // or 2 M triangles get no atlas (every light is traced). The lattice
+  // points see a light when segments from them to its centre (and, for soft
+  // area lights, its corners) are unoccluded by `occluder_mask` geometry; a
+  // patch keeps a verdict only when the lattice points of its 4x4
+  // neighbourhood all agree, so a shadow feature must be narrower than a
+  // patch to slip between them.
   ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene& scene,
               const std::vector<shading::LightShape>& lights, const LightGrid& light_grid,
               bool soft_area_lights, float patch_size);
