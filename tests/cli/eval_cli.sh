@@ -4,9 +4,7 @@
 # a one-line message. Usage: eval_cli.sh SIMSLAM_BINARY SOURCE_DIR
 set -euo pipefail
 simslam=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
 # Ground truth: 20 poses, 10 Hz, on a square-ish path; the estimate is the
 # same path 0.3 m / 0.4 m off in x / y: ATE 0.5 m without alignment, 0 with SE3.
@@ -90,13 +88,8 @@ PY
 expect_bad() {
   local pattern=$1
   shift
-  set +e
-  "$simslam" "$@" >/dev/null 2>"$tmp/err.txt"
-  local rc=$?
-  set -e
-  [ "$rc" -eq 2 ] || fail "exit $rc (want 2) for: $* ($(cat "$tmp/err.txt"))"
-  [ "$(wc -l <"$tmp/err.txt")" -eq 1 ] || fail "not one line for: $*: $(cat "$tmp/err.txt")"
-  grep -q -- "$pattern" "$tmp/err.txt" || fail "message lacks '$pattern': $(cat "$tmp/err.txt")"
+  expect_status2 "$*" "$simslam" "$@"
+  grep -q -- "$pattern" "$tmp/stderr" || fail "message lacks '$pattern': $(cat "$tmp/stderr")"
 }
 printf '1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n' >"$tmp/nan.txt"
 expect_bad "nan.txt:2: non-finite" eval traj --gt "$tmp/gt.txt" --est "$tmp/nan.txt"

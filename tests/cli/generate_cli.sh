@@ -7,13 +7,8 @@
 set -euo pipefail
 simslam="$1"
 src="$2"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
 
 # A small, fast sequence: 80x60, 40 frames at 10 Hz.
 cat >"$tmp/ok.yaml" <<'YAML'
@@ -28,10 +23,7 @@ YAML
 expect_bad() {
   local name="$1" pattern="$2"
   shift 2
-  local status=0
-  "$simslam" generate "$@" >"$tmp/stdout" 2>"$tmp/stderr" || status=$?
-  [ "$status" -eq 2 ] || fail "$name: exit status $status, expected 2: $(cat "$tmp/stderr")"
-  [ "$(wc -l <"$tmp/stderr")" -eq 1 ] || fail "$name: expected one stderr line, got: $(cat "$tmp/stderr")"
+  expect_status2 "$name" "$simslam" generate "$@"
   grep -Eq -e "$pattern" "$tmp/stderr" || fail "$name: message '$(cat "$tmp/stderr")' does not match '$pattern'"
 }
 

@@ -5,12 +5,7 @@
 # Usage: render_cli.sh SIMSLAM_BINARY SOURCE_DIR
 set -euo pipefail
 simslam="$1"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
 # A pose in the default apartment's living room (the README's picture).
 pose="3.2 8.6 1.2 -0.240749 -0.690295 0.644243 0.224688"
@@ -56,12 +51,7 @@ awk -v s="$(gradient "$tmp/sharp/rgb.png")" -v b="$(gradient "$tmp/blur/rgb.png"
 expect_bad() {
   local label="$1" want="$2"
   shift 2
-  set +e
-  "$simslam" render default --out "$tmp/bad_$label" "$@" >/dev/null 2>"$tmp/stderr"
-  local status=$?
-  set -e
-  [ "$status" -eq 2 ] || fail "$label: exit status $status, expected 2"
-  [ "$(wc -l <"$tmp/stderr")" -eq 1 ] || fail "$label: expected one stderr line: $(cat "$tmp/stderr")"
+  expect_status2 "$label" "$simslam" render default --out "$tmp/bad_$label" "$@"
   grep -q -- "$want" "$tmp/stderr" || fail "$label: stderr lacks '$want': $(cat "$tmp/stderr")"
   [ ! -e "$tmp/bad_$label" ] || fail "$label: output folder left behind"
 }

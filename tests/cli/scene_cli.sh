@@ -6,13 +6,8 @@
 set -euo pipefail
 simslam="$1"
 src="$2"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
 
 # The number before " triangles" in the command's summary line.
 triangles_of() { grep -Eo '[0-9]+ triangles' "$1" | head -n1 | cut -d' ' -f1; }
@@ -52,12 +47,7 @@ expect_bad() {
   local label="$1" want="$2" input="$3" out_name="${4:-out.ply}"
   local out_dir="$tmp/bad_$label"
   mkdir -p "$out_dir"
-  set +e
-  "$simslam" scene "$input" --out "$out_dir/$out_name" >"$tmp/stdout" 2>"$tmp/stderr"
-  local status=$?
-  set -e
-  [ "$status" -eq 2 ] || fail "$label: exit status $status, expected 2"
-  [ "$(wc -l <"$tmp/stderr")" -eq 1 ] || fail "$label: expected one stderr line, got: $(cat "$tmp/stderr")"
+  expect_status2 "$label" "$simslam" scene "$input" --out "$out_dir/$out_name"
   grep -qF -- "$want" "$tmp/stderr" || fail "$label: stderr does not say '$want': $(cat "$tmp/stderr")"
   [ -z "$(ls -A "$out_dir")" ] || fail "$label: left output behind: $(ls -A "$out_dir")"
 }

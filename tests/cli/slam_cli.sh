@@ -4,16 +4,11 @@
 # and one line. Usage: slam_cli.sh SIMSLAM_BINARY SOURCE_DIR
 set -euo pipefail
 simslam=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 expect_bad() {
   local name="$1" pattern="$2"
   shift 2
-  local status=0
-  "$simslam" slam "$@" >"$tmp/stdout" 2>"$tmp/stderr" || status=$?
-  [ "$status" -eq 2 ] || fail "$name: exit status $status, expected 2: $(cat "$tmp/stderr")"
-  [ "$(wc -l <"$tmp/stderr")" -eq 1 ] || fail "$name: expected one stderr line, got: $(cat "$tmp/stderr")"
+  expect_status2 "$name" "$simslam" slam "$@"
   grep -Eq -e "$pattern" "$tmp/stderr" || fail "$name: message '$(cat "$tmp/stderr")' does not match '$pattern'"
 }
 
