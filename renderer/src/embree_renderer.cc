@@ -93,10 +93,8 @@ struct MeshShading {
 };
 
 struct MaterialShading {
-  Eigen::Vector3f base_color;
+  shading::SurfaceParams surface;  // the albedo is the base colour
   int texture = -1;
-  float roughness = 0.8f;
-  float specular = 0.04f;
   Eigen::Vector3f emission;
 };
 
@@ -115,57 +113,73 @@ struct TileStats {
   uint64_t back_face_hits = 0;
 };
 
-// The normals of a camera-ray hit.
-struct HitNormals {
-  Eigen::Vector3f n_geo;   // geometric normal, facing the ray origin
-  Eigen::Vector3f n;       // unit shading normal, same side as n_geo
-  bool back_face = false;  // the geometric normal pointed away from the viewer
+namespace stdx = std::experimental;
+
+// One value per lane of a packet, and three for vectors.
+using Lanes = shading::Lanes<kPacket>;
+using LaneMask = Lanes::mask_type;
+using Vec3L = shading::Vec3<Lanes>;
+
+Lanes Load(const float* lanes) { return Lanes(lanes, stdx::element_aligned); }
+void Store(const Lanes& lanes, float* out) { lanes.copy_to(out, stdx::element_aligned); }
+Vec3L Load3(const float* x, const float* y, const float* z) { return {Load(x), Load(y), Load(z)}; }
+
+// The normals of a packet's camera-ray hits.
+struct PacketNormals {
+  Vec3L n_geo;         // geometric normal, unit, facing the ray origin
+  Vec3L n;             // unit shading normal, same side as n_geo
+  LaneMask back_face;  // the geometric normal pointed away from the viewer
 };
 
-// A camera-ray hit made ready for shading.
-struct SurfacePoint {
-  Eigen::Vector3f p;      // world position
-  Eigen::Vector3f n_geo;  // geometric normal, facing the ray origin
-  Eigen::Vector3f n;      // shading normal, same side as n_geo
-  Eigen::Vector3f wo;     // towards the viewer
-  shading::SurfaceParams surface;
-  Eigen::Vector3f emission;
+// A packet's camera-ray hits made ready for shading; lanes that hit nothing
+// hold zeros.
+struct PacketSurface {
+  LaneMask hit;
+  Vec3L p;   // world position
+  Vec3L wo;  // towards the viewer
+  PacketNormals normals;
+  shading::Surface<Lanes> surface;
+  Vec3L emission;
 };
 
-// Unit normals of every lane's hit in a packet, turned to face the ray. The
-// geometric normal is Embree's Ng, (v1 - v0) x (v2 - v0) of the hit triangle,
+// The normals of every lane's hit, turned to face the ray. The geometric
+// normal is Embree's Ng, (v1 - v0) x (v2 - v0) of the hit triangle,
 // normalised for all lanes at once in SIMD (lane by lane, the square root and
 // division were a fifth of a GT-only frame); only meshes with smooth vertex
 // normals then interpolate theirs lane by lane. Lanes that missed get
 // garbage and must not be read.
-void FacingNormals(const std::vector<MeshShading>& meshes, const RTCRayHit16& hits, HitNormals* out) {
-  using Lanes = Eigen::Array<float, kPacket, 1>;
-  const Eigen::Map<const Lanes> gx(hits.hit.Ng_x), gy(hits.hit.Ng_y), gz(hits.hit.Ng_z);
-  const Eigen::Map<const Lanes> dx(hits.ray.dir_x), dy(hits.ray.dir_y), dz(hits.ray.dir_z);
-  const Lanes length = (gx.square() + gy.square() + gz.square()).sqrt();
-  const auto degenerate = length <= 0.f;  // never hit in practice; +z then
-  const Lanes inv = degenerate.select(Lanes::Zero(), length.inverse());
-  const Lanes nx = gx * inv, ny = gy * inv, nz = degenerate.select(Lanes::Ones(), gz * inv);
-  const auto back = nx * dx + ny * dy + nz * dz > 0.f;
-  const Lanes sign = back.select(-Lanes::Ones(), Lanes::Ones());
-  const Lanes fx = sign * nx, fy = sign * ny, fz = sign * nz;
+PacketNormals FacingNormals(const std::vector<MeshShading>& meshes, const RTCRayHit16& hits) {
+  const Vec3L g = Load3(hits.hit.Ng_x, hits.hit.Ng_y, hits.hit.Ng_z);
+  const Vec3L d = Load3(hits.ray.dir_x, hits.ray.dir_y, hits.ray.dir_z);
+  const Lanes length = stdx::sqrt(shading::Dot(g, g));
+  const LaneMask degenerate = length <= 0.f;  // never hit in practice; +z then
+  const Lanes inv = shading::Select(degenerate, Lanes(0.f), 1.f / length);
+  Vec3L n = {g.x * inv, g.y * inv, shading::Select(degenerate, Lanes(1.f), g.z * inv)};
+  PacketNormals out;
+  out.back_face = shading::Dot(n, d) > 0.f;
+  const Lanes sign = shading::Select(out.back_face, Lanes(-1.f), Lanes(1.f));
+  out.n_geo = sign * n;
+  alignas(64) float shading_normal[3][kPacket];
+  Store(out.n_geo.x, shading_normal[0]);
+  Store(out.n_geo.y, shading_normal[1]);
+  Store(out.n_geo.z, shading_normal[2]);
   for (int i = 0; i < kPacket; ++i) {
-    HitNormals& o = out[i];
-    o.n_geo = Eigen::Vector3f(fx[i], fy[i], fz[i]);
-    o.n = o.n_geo;
-    o.back_face = back[i];
     if (hits.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
     const MeshShading& mesh = meshes[hits.hit.geomID[i]];
     if (mesh.normals.empty()) continue;
     const Eigen::Vector3i& tri = mesh.triangles[hits.hit.primID[i]];
     const float u = hits.hit.u[i], v = hits.hit.v[i];
-    Eigen::Vector3f n =
+    Eigen::Vector3f smooth =
         (1.f - u - v) * mesh.normals[tri[0]] + u * mesh.normals[tri[1]] + v * mesh.normals[tri[2]];
-    const float norm = n.norm();
+    const float norm = smooth.norm();
     if (!(norm > 1e-12f)) continue;
-    n /= norm;
-    o.n = n.dot(o.n_geo) < 0.f ? Eigen::Vector3f(-n) : n;
+    smooth /= norm;
+    const Eigen::Vector3f n_geo(shading_normal[0][i], shading_normal[1][i], shading_normal[2][i]);
+    if (smooth.dot(n_geo) < 0.f) smooth = -smooth;
+    for (int k = 0; k < 3; ++k) shading_normal[k][i] = smooth[k];
   }
+  out.n = Load3(shading_normal[0], shading_normal[1], shading_normal[2]);
+  return out;
 }
 
 class EmbreeRenderer final : public Renderer {
@@ -183,11 +197,13 @@ class EmbreeRenderer final : public Renderer {
   void RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end, TileStats* stats) const;
   // Shades camera sample `sample` of a packet and adds each lane's radiance
   // to `radiance`; `spread` is each lane's pixel-cone angle in radians,
-  // `keys` each pixel's stratum key; `normals`, when not null, each lane's
-  // normals already computed for these hits (the centre rays' ground truth).
+  // `keys` each pixel's stratum key; `normals`, when not null, the normals
+  // already computed for these hits (the centre rays' ground truth).
   void ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
-                   const uint64_t* keys, const HitNormals* normals, std::optional<Rng>* rngs,
-                   Eigen::Vector3f* radiance, TileStats* stats) const;
+                   const uint64_t* keys, const PacketNormals* normals, std::optional<Rng>* rngs,
+                   Vec3L* radiance, TileStats* stats) const;
+  PacketSurface SurfaceAt(const int* valid, const RTCRayHit16& hits, const float* spread,
+                          const PacketNormals& normals) const;
   void Intersect(const int* valid, RTCRayHit16* packet, bool coherent) const;
   void Occluded(const int* valid, RTCRay16* packet) const;
 
@@ -231,7 +247,8 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
 
   for (const Texture& texture : scene.textures) textures_.emplace_back(texture.image);
   for (const Material& m : scene.materials) {
-    materials_.push_back({m.base_color, m.texture, m.roughness, m.specular, m.emission});
+    materials_.push_back(
+        {shading::MakeSurface(m.base_color, m.roughness, m.specular), m.texture, m.emission});
   }
   for (const Light& light : scene.lights) lights_.emplace_back(light);
 
@@ -427,8 +444,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
 
   // Ground truth from the centre rays; misses are written as 0 because the
   // images may be reused from the previous frame.
-  HitNormals normals[kPacket];
-  FacingNormals(meshes_, primary, normals);
+  const PacketNormals normals = FacingNormals(meshes_, primary);
   for (int i = 0; i < kPacket; ++i) {
     if (!valid[i]) continue;
     const size_t pixel = static_cast<size_t>(lane_y[i]) * table.width + lane_x[i];
@@ -445,11 +461,13 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
     const float t = primary.ray.tfar[i];
     frame.range.data[pixel] = t;
     frame.depth_z.data[pixel] = t * table.z_over_range[pixel];
-    for (int k = 0; k < 3; ++k) normal[k] = normals[i].n[k];
+    normal[0] = normals.n.x[i];
+    normal[1] = normals.n.y[i];
+    normal[2] = normals.n.z[i];
     frame.instance.data[pixel] = mesh.instance_id;
     frame.semantic.data[pixel] = mesh.semantic;
     ++stats->hits;
-    stats->back_face_hits += normals[i].back_face;
+    stats->back_face_hits += normals.back_face[i];
   }
   if (options_.gt_only) return;
 
@@ -458,13 +476,12 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
   const int spp = options_.samples_per_pixel;
   std::optional<Rng> rngs[kPacket];
   uint64_t keys[kPacket] = {};
-  float spread[kPacket];
-  Eigen::Vector3f radiance[kPacket];
+  alignas(64) float spread[kPacket];
+  Vec3L radiance = {Lanes(0.f), Lanes(0.f), Lanes(0.f)};
   // The pixel cone shrinks by the supersampling that averages within the
   // pixel anyway.
   const float spread_scale = 1.f / std::sqrt(static_cast<float>(spp));
   for (int i = 0; i < kPacket; ++i) {
-    radiance[i].setZero();
     spread[i] = 0.f;
     if (!valid[i]) continue;
     const uint64_t pixel = static_cast<uint64_t>(lane_y[i]) * table.width + lane_x[i];
@@ -474,7 +491,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
     keys[i] = rngs[i]->NextU64();
   }
   if (spp == 1) {
-    ShadePacket(valid, primary, 0, spread, keys, normals, rngs, radiance, stats);
+    ShadePacket(valid, primary, 0, spread, keys, &normals, rngs, &radiance, stats);
   } else {
     alignas(64) RTCRayHit16 sample_rays;
     for (int s = 0; s < spp; ++s) {
@@ -501,72 +518,115 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
       }
       Intersect(valid, &sample_rays, true);
       stats->rays += valid_count;
-      ShadePacket(valid, sample_rays, s, spread, keys, nullptr, rngs, radiance, stats);
+      ShadePacket(valid, sample_rays, s, spread, keys, nullptr, rngs, &radiance, stats);
     }
   }
 
   const float scale = options_.exposure / static_cast<float>(spp);
+  const Vec3L linear = Lanes(scale) * radiance;
+  const Vec3L display = options_.tone_map
+                            ? Vec3L{shading::FilmicToneCurve(linear.x), shading::FilmicToneCurve(linear.y),
+                                    shading::FilmicToneCurve(linear.z)}
+                            : linear;
   for (int i = 0; i < kPacket; ++i) {
     if (!valid[i]) continue;
-    const int x = lane_x[i], y = lane_y[i];
-    for (int k = 0; k < 3; ++k) {
-      const float linear = radiance[i][k] * scale;
-      frame.rgb_linear.at(x, y, k) = linear;
-      frame.rgb.at(x, y, k) =
-          shading::LinearToSrgbByte(options_.tone_map ? shading::FilmicToneCurve(linear) : linear);
-    }
+    float* out_linear = &frame.rgb_linear.at(lane_x[i], lane_y[i], 0);
+    uint8_t* out = &frame.rgb.at(lane_x[i], lane_y[i], 0);
+    out_linear[0] = linear.x[i];
+    out_linear[1] = linear.y[i];
+    out_linear[2] = linear.z[i];
+    out[0] = shading::LinearToSrgbByte(display.x[i]);
+    out[1] = shading::LinearToSrgbByte(display.y[i]);
+    out[2] = shading::LinearToSrgbByte(display.z[i]);
   }
 }
 
-void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
-                                 const uint64_t* keys, const HitNormals* normals, std::optional<Rng>* rngs,
-                                 Eigen::Vector3f* radiance, TileStats* stats) const {
-  HitNormals sample_normals[kPacket];
-  if (!normals) {
-    FacingNormals(meshes_, hits, sample_normals);
-    normals = sample_normals;
-  }
-  SurfacePoint points[kPacket];
-  bool lit[kPacket];
-  int lit_count = 0;
+PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hits, const float* spread,
+                                        const PacketNormals& normals) const {
+  PacketSurface out;
+  out.normals = normals;
+  const Vec3L dir = Load3(hits.ray.dir_x, hits.ray.dir_y, hits.ray.dir_z);
+  const Lanes t = Load(hits.ray.tfar);
+  bool hit[kPacket];
+  for (int i = 0; i < kPacket; ++i) hit[i] = valid[i] && hits.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+  out.hit = LaneMask(hit, stdx::element_aligned);
+  const Vec3L zero = {Lanes(0.f), Lanes(0.f), Lanes(0.f)};
+  out.p = shading::Select(out.hit, Load3(hits.ray.org_x, hits.ray.org_y, hits.ray.org_z) + t * dir, zero);
+  out.wo = Lanes(-1.f) * dir;
+  // Pixel-cone footprint on the surface per unit of uv scale, for the mip level.
+  alignas(64) float footprint[kPacket];
+  Store(t * Load(spread) / shading::Max(shading::Dot(normals.n_geo, out.wo), Lanes(kMinFootprintCos)),
+        footprint);
+  alignas(64) float albedo[3][kPacket], emission[3][kPacket], alpha[kPacket], f0[kPacket];
   for (int i = 0; i < kPacket; ++i) {
-    lit[i] = valid[i] && hits.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-    if (!lit[i]) continue;
-    ++lit_count;
+    if (!hit[i]) {
+      for (int k = 0; k < 3; ++k) albedo[k][i] = emission[k][i] = 0.f;
+      alpha[i] = 1.f;
+      f0[i] = 0.f;
+      continue;
+    }
     const MeshShading& mesh = meshes_[hits.hit.geomID[i]];
     const MaterialShading& material = materials_[mesh.material];
     const unsigned prim = hits.hit.primID[i];
-    const float u = hits.hit.u[i], v = hits.hit.v[i], t = hits.ray.tfar[i];
-    const Eigen::Vector3f dir(hits.ray.dir_x[i], hits.ray.dir_y[i], hits.ray.dir_z[i]);
-    SurfacePoint& sp = points[i];
-    const HitNormals& hit_normals = normals[i];
-    sp.n_geo = hit_normals.n_geo;
-    sp.n = hit_normals.n;
-    sp.p = Eigen::Vector3f(hits.ray.org_x[i], hits.ray.org_y[i], hits.ray.org_z[i]) + t * dir;
-    sp.wo = -dir;
+    const float u = hits.hit.u[i], v = hits.hit.v[i];
     const Eigen::Vector3i& tri = mesh.triangles[prim];
     const float w = 1.f - u - v;
     // Vertex colours replace the material colour; the texture multiplies either.
-    Eigen::Vector3f albedo =
+    Eigen::Vector3f colour =
         mesh.colors.empty()
-            ? material.base_color
+            ? material.surface.albedo
             : Eigen::Vector3f(w * mesh.colors[tri[0]] + u * mesh.colors[tri[1]] + v * mesh.colors[tri[2]]);
     if (material.texture >= 0 && !mesh.uvs.empty()) {
       const shading::MipTexture& texture = textures_[material.texture];
       const Eigen::Vector2f uv = w * mesh.uvs[tri[0]] + u * mesh.uvs[tri[1]] + v * mesh.uvs[tri[2]];
-      // Pixel-cone footprint on the surface, in level-0 texels.
-      const float cos_view = std::max(sp.n_geo.dot(sp.wo), kMinFootprintCos);
-      const float texels = t * spread[i] / cos_view * mesh.uv_per_metre[prim] * texture.texels_per_uv();
-      albedo = albedo.cwiseProduct(texture.Sample(uv, std::log2(std::max(texels, 1e-8f))));
+      const float texels = footprint[i] * mesh.uv_per_metre[prim] * texture.texels_per_uv();
+      colour = colour.cwiseProduct(texture.Sample(uv, std::log2(std::max(texels, 1e-8f))));
     }
-    sp.surface = shading::MakeSurface(albedo, material.roughness, material.specular);
-    sp.emission = material.emission;
+    for (int k = 0; k < 3; ++k) {
+      albedo[k][i] = colour[k];
+      emission[k][i] = material.emission[k];
+    }
+    alpha[i] = material.surface.alpha;
+    f0[i] = material.surface.f0;
   }
-  if (lit_count == 0) return;
+  out.surface = {Load3(albedo[0], albedo[1], albedo[2]), Load(alpha), Load(f0)};
+  out.emission = Load3(emission[0], emission[1], emission[2]);
+  return out;
+}
+
+void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
+                                 const uint64_t* keys, const PacketNormals* normals, std::optional<Rng>* rngs,
+                                 Vec3L* radiance, TileStats* stats) const {
+  const PacketSurface sp = SurfaceAt(valid, hits, spread, normals ? *normals : FacingNormals(meshes_, hits));
+  if (stdx::none_of(sp.hit)) return;
+  const Vec3L& n_geo = sp.normals.n_geo;
+  const Vec3L& n = sp.normals.n;
+  // Shadow and AO rays start off the surface, on the side the camera sees.
+  const Vec3L origin = sp.p + Lanes(kShadowRayOffset) * n_geo;
+  alignas(64) float origin_lanes[3][kPacket];
+  Store(origin.x, origin_lanes[0]);
+  Store(origin.y, origin_lanes[1]);
+  Store(origin.z, origin_lanes[2]);
 
   alignas(64) int ray_valid[kPacket];
   alignas(64) RTCRay16 shadow;
-  Eigen::Vector3f contribution[kPacket];
+  for (int i = 0; i < kPacket; ++i) {
+    shadow.tnear[i] = 0.f;
+    shadow.time[i] = 0.f;
+    shadow.mask[i] = kMaskOccluder;
+    shadow.id[i] = static_cast<unsigned>(i);
+    shadow.flags[i] = 0;
+  }
+  std::copy_n(origin_lanes[0], kPacket, shadow.org_x);
+  std::copy_n(origin_lanes[1], kPacket, shadow.org_y);
+  std::copy_n(origin_lanes[2], kPacket, shadow.org_z);
+  // Traces the lanes of `mask` and returns those that reached their tfar.
+  const auto unoccluded = [&](const LaneMask& mask) {
+    for (int i = 0; i < kPacket; ++i) ray_valid[i] = mask[i] ? -1 : 0;
+    Occluded(ray_valid, &shadow);
+    stats->rays += static_cast<uint64_t>(stdx::popcount(mask));
+    return mask && Load(shadow.tfar) >= 0.f;
+  };
 
   // Per-pixel sample budgets are spread over the camera samples: each takes
   // ceil(budget / spp) of budget-rounded-up strata.
@@ -575,61 +635,55 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
 
   // Ambient occlusion: the share of cosine-weighted rays that escape within
   // ao_distance scales the ambient term.
-  float visibility[kPacket];
-  std::fill(visibility, visibility + kPacket, 1.f);
+  Lanes visibility(1.f);
   if (options_.ao_samples > 0) {
     const int m = per_sample(options_.ao_samples), total = m * spp;
     const uint64_t stream = lights_.size();
-    int open[kPacket] = {};
+    Lanes open(0.f);
     for (int j = 0; j < m; ++j) {
-      int count = 0;
       for (int i = 0; i < kPacket; ++i) {
-        ray_valid[i] = 0;
-        Eigen::Vector3f origin = Eigen::Vector3f::Zero(), dir = Eigen::Vector3f::UnitZ();
-        if (lit[i]) {
+        Eigen::Vector3f dir = Eigen::Vector3f::UnitZ();
+        if (sp.hit[i]) {
           const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
           const Eigen::Vector2f st =
               shading::StratifiedPoint(Stratum(keys[i], stream, sample, m, total, j), total, ju, jv);
-          dir = shading::CosineHemisphere(points[i].n_geo, st.x(), st.y());
-          origin = points[i].p + kShadowRayOffset * points[i].n_geo;
-          ray_valid[i] = -1;
-          ++count;
+          dir =
+              shading::CosineHemisphere(Eigen::Vector3f(n_geo.x[i], n_geo.y[i], n_geo.z[i]), st.x(), st.y());
         }
-        SetRay(&shadow, i, origin, dir, options_.ao_distance, kMaskOccluder);
+        shadow.dir_x[i] = dir.x();
+        shadow.dir_y[i] = dir.y();
+        shadow.dir_z[i] = dir.z();
+        shadow.tfar[i] = options_.ao_distance;
       }
-      Occluded(ray_valid, &shadow);
-      stats->rays += count;
-      for (int i = 0; i < kPacket; ++i) open[i] += ray_valid[i] && shadow.tfar[i] >= 0.f;
+      where(unoccluded(sp.hit), open) += 1.f;
     }
-    for (int i = 0; i < kPacket; ++i) visibility[i] = static_cast<float>(open[i]) / static_cast<float>(m);
+    visibility = open / static_cast<float>(m);
   }
-  for (int i = 0; i < kPacket; ++i) {
-    if (!lit[i]) continue;
-    // Uniform ambient radiance A over the hemisphere reflects albedo * A.
-    radiance[i] += points[i].emission + (ambient_ * visibility[i]) * points[i].surface.albedo;
-  }
+  // Uniform ambient radiance A over the hemisphere reflects albedo * A.
+  *radiance = *radiance + shading::Select(sp.hit, sp.emission + (ambient_ * visibility) * sp.surface.albedo,
+                                          Vec3L{Lanes(0.f), Lanes(0.f), Lanes(0.f)});
 
-  // Direct light with shadow rays, one packet per light sample, for the
-  // lights the visibility grid lets through at each lane's point and the
-  // shadow atlas leaves undecided; lights the atlas knows to be visible are
-  // added without a ray.
+  // Direct light, one packet per light sample, for the lights the visibility
+  // grid lets through at each lane's point: lights the shadow atlas knows to
+  // be visible are added without a ray, undecided ones trace shadow rays.
   // The atlas's dark bits already hold the grid's verdicts. With random
   // sampling the grid still decides which lights draw random numbers (a dark
   // light draws them too), so the atlas does not shift the sample streams of
   // the lights after it.
-  uint64_t light_masks[kPacket];
-  ShadowAtlas::Visibility atlas[kPacket];
+  uint64_t light_masks[kPacket], lit_bits[kPacket], dark_bits[kPacket];
   uint64_t any_light = 0;
   const bool use_grid = needs_random_ || shadow_atlas_.empty();
   for (int i = 0; i < kPacket; ++i) {
-    if (!lit[i]) {
-      light_masks[i] = 0;
-      continue;
-    }
-    light_masks[i] = use_grid ? light_grid_.Mask(points[i].p + kShadowRayOffset * points[i].n_geo) : ~0ull;
+    light_masks[i] = lit_bits[i] = dark_bits[i] = 0;
+    if (!sp.hit[i]) continue;
+    light_masks[i] =
+        use_grid ? light_grid_.Mask({origin_lanes[0][i], origin_lanes[1][i], origin_lanes[2][i]}) : ~0ull;
     if (!shadow_atlas_.empty()) {
-      atlas[i] = shadow_atlas_.At(hits.hit.geomID[i], hits.hit.primID[i], hits.hit.u[i], hits.hit.v[i]);
-      if (!needs_random_) light_masks[i] &= ~atlas[i].dark;
+      const ShadowAtlas::Visibility v =
+          shadow_atlas_.At(hits.hit.geomID[i], hits.hit.primID[i], hits.hit.u[i], hits.hit.v[i]);
+      lit_bits[i] = v.lit;
+      dark_bits[i] = v.dark;
+      if (!needs_random_) light_masks[i] &= ~v.dark;
     }
     any_light |= light_masks[i];
   }
@@ -640,48 +694,41 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
     const bool soft = light.type == Light::Type::kArea && options_.area_light_samples > 1;
     const int m = soft ? per_sample(options_.area_light_samples) : 1, total = m * spp;
     const float weight = 1.f / static_cast<float>(m);
+    bool wanted[kPacket], lit[kPacket];
+    for (int i = 0; i < kPacket; ++i) {
+      wanted[i] = ((light_masks[i] & ~dark_bits[i]) >> l) & 1;
+      lit[i] = (lit_bits[i] >> l) & 1;
+    }
+    const LaneMask wanted_mask(wanted, stdx::element_aligned), lit_mask(lit, stdx::element_aligned);
     for (int j = 0; j < m; ++j) {
-      int count = 0;
+      alignas(64) float s[kPacket], t[kPacket];
       for (int i = 0; i < kPacket; ++i) {
-        ray_valid[i] = 0;
-        Eigen::Vector3f origin = Eigen::Vector3f::Zero(), dir = Eigen::Vector3f::UnitZ();
-        float tfar = 0.f;
-        if ((light_masks[i] >> l) & 1) {
-          Eigen::Vector2f st(0.5f, 0.5f);
-          if (soft) {
-            const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
-            st = shading::StratifiedPoint(Stratum(keys[i], l, sample, m, total, j), total, ju, jv);
-          }
-          const SurfacePoint& sp = points[i];
-          const shading::LightSample ls = ((atlas[i].dark >> l) & 1)
-                                              ? shading::LightSample{}
-                                              : shading::SampleLight(light, sp.p, st.x(), st.y());
-          if (sp.n_geo.dot(ls.wi) > 0.f && sp.n.dot(ls.wi) > 0.f && ls.irradiance.maxCoeff() > 0.f) {
-            contribution[i] = weight * ls.irradiance;
-            if ((atlas[i].lit >> l) & 1) {
-              radiance[i] += shading::BrdfCos(sp.surface, sp.n, sp.wo, ls.wi).cwiseProduct(contribution[i]);
-            } else {
-              origin = sp.p + kShadowRayOffset * sp.n_geo;
-              dir = ls.wi;
-              tfar = std::isfinite(ls.distance) ? ls.distance * (1.f - kShadowRayEndGap) - kShadowRayOffset
-                                                : kInfinity;
-              ray_valid[i] = -1;
-              ++count;
-            }
-          }
-        }
-        SetRay(&shadow, i, origin, dir, tfar, kMaskOccluder);
+        s[i] = t[i] = 0.5f;
+        if (!soft || !((light_masks[i] >> l) & 1)) continue;
+        const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
+        const Eigen::Vector2f st =
+            shading::StratifiedPoint(Stratum(keys[i], l, sample, m, total, j), total, ju, jv);
+        s[i] = st.x();
+        t[i] = st.y();
       }
-      if (count == 0) continue;
-      Occluded(ray_valid, &shadow);
-      stats->rays += count;
-      // The BRDF only for the lanes the light reaches.
-      for (int i = 0; i < kPacket; ++i) {
-        if (!ray_valid[i] || shadow.tfar[i] < 0.f) continue;
-        const Eigen::Vector3f wi(shadow.dir_x[i], shadow.dir_y[i], shadow.dir_z[i]);
-        const SurfacePoint& sp = points[i];
-        radiance[i] += shading::BrdfCos(sp.surface, sp.n, sp.wo, wi).cwiseProduct(contribution[i]);
+      const shading::LightSample<Lanes> ls = shading::SampleLight(light, sp.p, Load(s), Load(t));
+      const LaneMask reach =
+          wanted_mask && shading::Dot(n_geo, ls.wi) > 0.f && shading::Dot(n, ls.wi) > 0.f &&
+          shading::Max(ls.irradiance.x, shading::Max(ls.irradiance.y, ls.irradiance.z)) > 0.f;
+      if (stdx::none_of(reach)) continue;
+      const Vec3L reflected = shading::BrdfCos(sp.surface, n, sp.wo, ls.wi) * (Lanes(weight) * ls.irradiance);
+      LaneMask adds = reach && lit_mask;
+      const LaneMask traced = reach && !lit_mask;
+      if (stdx::any_of(traced)) {
+        Store(ls.wi.x, shadow.dir_x);
+        Store(ls.wi.y, shadow.dir_y);
+        Store(ls.wi.z, shadow.dir_z);
+        Lanes tfar(kInfinity);
+        where(ls.distance < kInfinity, tfar) = ls.distance * (1.f - kShadowRayEndGap) - kShadowRayOffset;
+        Store(tfar, shadow.tfar);
+        adds = adds || unoccluded(traced);
       }
+      *radiance = *radiance + shading::Select(adds, reflected, Vec3L{Lanes(0.f), Lanes(0.f), Lanes(0.f)});
     }
   }
 }

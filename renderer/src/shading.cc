@@ -4,8 +4,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace simslam::shading {
 namespace {
@@ -24,25 +26,40 @@ const std::array<float, 256>& DecodeTable() {
 
 }  // namespace
 
-const SrgbEncodeSteps& EncodeSteps() {
-  static const SrgbEncodeSteps steps = [] {
-    SrgbEncodeSteps t{};
-    std::vector<uint8_t> code(kEncodeSamples);
-    for (int i = 0; i < kEncodeSamples; ++i) {
-      const double linear = static_cast<double>(i) / (kEncodeSamples - 1);
-      const double srgb = linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
-      code[i] = static_cast<uint8_t>(std::lround(std::clamp(srgb, 0.0, 1.0) * 255.0));
+const SrgbEncodeTable& EncodeTable() {
+  static const SrgbEncodeTable table = [] {
+    // The exact code of a linear value, with the curve in double.
+    const auto code_of = [](float linear) {
+      const double x = std::clamp(static_cast<double>(linear), 0.0, 1.0);
+      const double srgb = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+      return static_cast<int>(std::lround(srgb * 255.0));
+    };
+    const auto cell_of = [](float linear) { return static_cast<int>(std::sqrt(linear) * kEncodeCells); };
+    // The smallest value in [0, 1] where a predicate that only turns from
+    // false to true holds: non-negative floats order as their bit patterns.
+    const auto first_value = [](const auto& holds) {
+      uint32_t lo = std::bit_cast<uint32_t>(0.f), hi = std::bit_cast<uint32_t>(1.f);
+      if (holds(0.f)) return 0.f;
+      while (hi - lo > 1) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        (holds(std::bit_cast<float>(mid)) ? hi : lo) = mid;
+      }
+      return std::bit_cast<float>(hi);
+    };
+    SrgbEncodeTable t{};
+    for (int k = 0; k <= 255; ++k) t.first_linear[k] = first_value([&](float x) { return code_of(x) >= k; });
+    t.first_linear[256] = std::numeric_limits<float>::infinity();
+    for (int c = 0; c < kEncodeCells; ++c) {
+      const int code = code_of(first_value([&](float x) { return cell_of(x) >= c; }));
+      t.cell_code[c] = static_cast<uint8_t>(code);
+      const float next_cell =
+          c + 1 < kEncodeCells ? first_value([&](float x) { return cell_of(x) > c; }) : 1.f;
+      if (code + 2 <= 255 && t.first_linear[code + 2] < next_cell)
+        throw std::logic_error("sRGB encoder: a table cell holds two code boundaries");
     }
-    // Codes are non-decreasing in the sample index.
-    for (int k = 0, i = 0; k <= 256; ++k) {
-      while (i < kEncodeSamples && code[i] < k) ++i;
-      t.first_sample[k] = k == 256 ? static_cast<uint32_t>(kEncodeSamples) : static_cast<uint32_t>(i);
-    }
-    for (int b = 0; b < (kEncodeSamples >> kEncodeBucketShift); ++b)
-      t.bucket_code[b] = code[b << kEncodeBucketShift];
     return t;
   }();
-  return steps;
+  return table;
 }
 
 float SrgbToLinear(float srgb) {
@@ -58,44 +75,50 @@ float LinearToSrgb(float linear) {
 float SrgbByteToLinear(uint8_t srgb) { return DecodeTable()[srgb]; }
 
 MipTexture::MipTexture(const ImageRgb8& srgb) {
-  Level base;
-  base.width = std::max(srgb.width, 1);
-  base.height = std::max(srgb.height, 1);
-  base.texels.assign(static_cast<size_t>(base.width) * base.height, Eigen::Array4f(1.f, 1.f, 1.f, 0.f));
+  // The chain is filtered in float and each level quantised on its own.
+  const int base_width = std::max(srgb.width, 1), base_height = std::max(srgb.height, 1);
+  std::vector<Eigen::Array4f> linear(static_cast<size_t>(base_width) * base_height,
+                                     Eigen::Array4f(1.f, 1.f, 1.f, 0.f));
   // Scene::IsValid guarantees 3 channels; an empty image stays white.
   if (!srgb.empty()) {
-    for (size_t i = 0; i < base.texels.size(); ++i) {
+    for (size_t i = 0; i < linear.size(); ++i) {
       const uint8_t* px = &srgb.data[3 * i];
-      base.texels[i] =
+      linear[i] =
           Eigen::Array4f(SrgbByteToLinear(px[0]), SrgbByteToLinear(px[1]), SrgbByteToLinear(px[2]), 0.f);
     }
   }
-  texels_per_uv_ = std::sqrt(static_cast<float>(base.width) * static_cast<float>(base.height));
-  levels_.push_back(std::move(base));
-  // Box filter in linear space (filtering sRGB values would darken edges);
-  // odd sizes drop their last row/column, a bias of at most one texel.
-  while (levels_.back().width > 1 || levels_.back().height > 1) {
-    const Level& fine = levels_.back();
-    Level coarse;
-    coarse.width = std::max(fine.width / 2, 1);
-    coarse.height = std::max(fine.height / 2, 1);
-    coarse.texels.resize(static_cast<size_t>(coarse.width) * coarse.height);
-    for (int y = 0; y < coarse.height; ++y) {
-      const int y0 = std::min(2 * y, fine.height - 1), y1 = std::min(2 * y + 1, fine.height - 1);
-      for (int x = 0; x < coarse.width; ++x) {
-        const int x0 = std::min(2 * x, fine.width - 1), x1 = std::min(2 * x + 1, fine.width - 1);
-        const auto at = [&fine](int xx, int yy) {
-          return fine.texels[static_cast<size_t>(yy) * fine.width + xx];
-        };
-        coarse.texels[static_cast<size_t>(y) * coarse.width + x] =
+  texels_per_uv_ = std::sqrt(static_cast<float>(base_width) * static_cast<float>(base_height));
+  int width = base_width, height = base_height;
+  while (true) {
+    Level level;
+    level.width = width;
+    level.height = height;
+    level.inv_width = 1.f / static_cast<float>(width);
+    level.inv_height = 1.f / static_cast<float>(height);
+    level.texels.resize(linear.size());
+    for (size_t i = 0; i < linear.size(); ++i) {
+      for (int k = 0; k < 4; ++k)
+        level.texels[i][k] =
+            static_cast<uint16_t>(std::lround(std::clamp(linear[i][k], 0.f, 1.f) / kTexelScale));
+    }
+    levels_.push_back(std::move(level));
+    if (width == 1 && height == 1) break;
+    // Box filter in linear space (filtering sRGB values would darken edges);
+    // odd sizes drop their last row/column, a bias of at most one texel.
+    const int coarse_width = std::max(width / 2, 1), coarse_height = std::max(height / 2, 1);
+    std::vector<Eigen::Array4f> coarse(static_cast<size_t>(coarse_width) * coarse_height);
+    for (int y = 0; y < coarse_height; ++y) {
+      const int y0 = std::min(2 * y, height - 1), y1 = std::min(2 * y + 1, height - 1);
+      for (int x = 0; x < coarse_width; ++x) {
+        const int x0 = std::min(2 * x, width - 1), x1 = std::min(2 * x + 1, width - 1);
+        const auto at = [&](int xx, int yy) { return linear[static_cast<size_t>(yy) * width + xx]; };
+        coarse[static_cast<size_t>(y) * coarse_width + x] =
             0.25f * (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1));
       }
     }
-    levels_.push_back(std::move(coarse));
-  }
-  for (Level& level : levels_) {
-    level.inv_width = 1.f / static_cast<float>(level.width);
-    level.inv_height = 1.f / static_cast<float>(level.height);
+    linear = std::move(coarse);
+    width = coarse_width;
+    height = coarse_height;
   }
 }
 

@@ -5,10 +5,14 @@
 // a point light of intensity I at distance d reflects L = rho / pi * I / d^2.
 #pragma once
 
+#include <emmintrin.h>
+
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <experimental/simd>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -25,25 +29,19 @@ float SrgbToLinear(float srgb);
 float LinearToSrgb(float linear);
 // Decodes one 8-bit sRGB value (table lookup).
 float SrgbByteToLinear(uint8_t srgb);
-// Display-linear [0, 1] value -> 8-bit sRGB, rounded: the exact curve
-// sampled at 64 Ki points over [0, 1] (within 0.05 of a code value), held
-// as the first sample index of each code so the lookup stays in L1 cache.
+// Display-linear value -> 8-bit sRGB, rounded to the nearest code of the
+// exact curve (values outside [0, 1] and NaN clamp).
 inline uint8_t LinearToSrgbByte(float linear);
-inline constexpr int kEncodeSamples = 65536;
-inline constexpr int kEncodeBucketShift = 6;  // coarse buckets of 64 samples
-struct SrgbEncodeSteps {
-  uint32_t first_sample[257];                                 // of code k; [256] = past the end
-  uint8_t bucket_code[kEncodeSamples >> kEncodeBucketShift];  // code at each bucket's first sample
+// The encoder's table: cells evenly spaced in sqrt(linear), which spreads
+// the curve's steep start out so that no cell holds more than one code
+// boundary (checked when the table is built); the code at a cell's start
+// plus one comparison with the next boundary is then the rounded code.
+inline constexpr int kEncodeCells = 1024;
+struct SrgbEncodeTable {
+  uint8_t cell_code[kEncodeCells];  // code of the cell's first value
+  float first_linear[257];          // smallest linear value of code k; [256] = infinity
 };
-const SrgbEncodeSteps& EncodeSteps();
-
-// ACES filmic curve fitted by Narkowicz (2015): 0 -> 0, monotonic, saturates
-// to 1 at x ~ 7.24 (clamped there), so highlights roll off instead of clipping.
-inline float FilmicToneCurve(float x) {
-  if (!(x > 0.f)) return 0.f;
-  const float y = (x * (2.51f * x + 0.03f)) / (x * (2.43f * x + 0.59f) + 0.14f);
-  return y < 1.f ? y : 1.f;
-}
+const SrgbEncodeTable& EncodeTable();
 
 // A texture decoded to linear RGB with its box-filtered mip chain, built once
 // at scene upload. Texture coordinates follow the OpenGL/OBJ convention:
@@ -55,10 +53,6 @@ class MipTexture {
   // Trilinear lookup; `lod` is log2 of the footprint in level-0 texels
   // (<= 0 = the full-resolution level, clamped at the 1x1 level).
   Eigen::Vector3f Sample(const Eigen::Vector2f& uv, float lod) const;
-  // Bilinear lookup in one level.
-  Eigen::Vector3f SampleLevel(const Eigen::Vector2f& uv, int level) const {
-    return Bilinear(uv, levels_[std::clamp(level, 0, levels() - 1)]).head<3>().matrix();
-  }
   int levels() const { return static_cast<int>(levels_.size()); }
   // Geometric mean of the level-0 width and height, the texel count per unit
   // of texture coordinate used to convert a footprint into a level.
@@ -69,14 +63,98 @@ class MipTexture {
     int width = 0;
     int height = 0;
     float inv_width = 1.f, inv_height = 1.f;
-    // Row-major, row 0 = image top; RGB and a zero, so a texel is one
-    // aligned 4-float load and the filter runs on all channels at once.
-    std::vector<Eigen::Array4f> texels;
+    // Row-major, row 0 = image top; linear RGB and a zero in 16-bit fixed
+    // point (a step of 1/65535, a few percent of the darkest 8-bit sRGB
+    // step), so a texel is one 8-byte load and the filter runs on all
+    // channels at once. Half the size of floats: textures are read from
+    // beyond the L2 cache every frame.
+    std::vector<std::array<uint16_t, 4>> texels;
   };
-  static Eigen::Array4f Bilinear(const Eigen::Vector2f& uv, const Level& l);
+  static __m128 Bilinear(const Eigen::Vector2f& uv, const Level& l);
+  static constexpr float kTexelScale = 1.f / 65535.f;
   std::vector<Level> levels_;
   float texels_per_uv_ = 1.f;
 };
+
+// Shading code generic over its number type T: float for one sample, or
+// Lanes<N> (std::experimental::simd) for N samples at once, one per lane of
+// a ray packet, where every lane computes what the float code would. Light
+// types and material fields that are uniform across a packet stay scalar.
+namespace stdx = std::experimental;
+template <int N>
+using Lanes = stdx::fixed_size_simd<float, N>;
+
+template <class T>
+struct Vec3 {
+  T x, y, z;
+};
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> operator+(const Vec3<T>& a, const Vec3<T>& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> operator-(const Vec3<T>& a, const Vec3<T>& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> operator*(const T& s, const Vec3<T>& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> operator*(const Vec3<T>& a, const Vec3<T>& b) {
+  return {a.x * b.x, a.y * b.y, a.z * b.z};
+}
+template <class T>
+[[gnu::always_inline]] inline T Dot(const Vec3<T>& a, const Vec3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> Broadcast(const Eigen::Vector3f& v) {
+  return {T(v.x()), T(v.y()), T(v.z())};
+}
+
+// The operations with different spellings for float and for lanes. The
+// helpers are forced inline: as calls, each would pass its 64-byte lanes
+// through memory.
+[[gnu::always_inline]] inline float Select(bool c, float a, float b) { return c ? a : b; }
+[[gnu::always_inline]] inline float Min(float a, float b) { return std::min(a, b); }
+[[gnu::always_inline]] inline float Max(float a, float b) { return std::max(a, b); }
+[[gnu::always_inline]] inline float Sqrt(float a) { return std::sqrt(a); }
+template <class A>
+[[gnu::always_inline]] inline stdx::simd<float, A> Select(const stdx::simd_mask<float, A>& c,
+                                                          const stdx::simd<float, A>& a,
+                                                          const stdx::simd<float, A>& b) {
+  stdx::simd<float, A> r = b;
+  where(c, r) = a;
+  return r;
+}
+template <class A>
+[[gnu::always_inline]] inline stdx::simd<float, A> Min(const stdx::simd<float, A>& a,
+                                                       const stdx::simd<float, A>& b) {
+  return stdx::min(a, b);
+}
+template <class A>
+[[gnu::always_inline]] inline stdx::simd<float, A> Max(const stdx::simd<float, A>& a,
+                                                       const stdx::simd<float, A>& b) {
+  return stdx::max(a, b);
+}
+template <class A>
+[[gnu::always_inline]] inline stdx::simd<float, A> Sqrt(const stdx::simd<float, A>& a) {
+  return stdx::sqrt(a);
+}
+template <class T, class C>
+[[gnu::always_inline]] inline Vec3<T> Select(const C& c, const Vec3<T>& a, const Vec3<T>& b) {
+  return {Select(c, a.x, b.x), Select(c, a.y, b.y), Select(c, a.z, b.z)};
+}
+
+// ACES filmic curve fitted by Narkowicz (2015): 0 -> 0, monotonic, saturates
+// to 1 at x ~ 7.24 (clamped there), so highlights roll off instead of
+// clipping; NaN and negative values map to 0.
+template <class T>
+[[gnu::always_inline]] inline T FilmicToneCurve(const T& x) {
+  const T y = (x * (2.51f * x + 0.03f)) / (x * (2.43f * x + 0.59f) + 0.14f);
+  return Select(x > 0.f, Min(y, T(1.f)), T(0.f));
+}
 
 // GGX microfacet specular (Smith height-correlated visibility, Schlick
 // Fresnel) plus Lambert diffuse, times cos(theta_i): the factor that turns
@@ -88,8 +166,19 @@ struct SurfaceParams {
   float f0 = 0.04f;     // specular reflectance at normal incidence
 };
 SurfaceParams MakeSurface(const Eigen::Vector3f& albedo, float roughness, float specular);
+template <class T>
+struct Surface {
+  Vec3<T> albedo;
+  T alpha, f0;
+};
+template <class T>
+Vec3<T> BrdfCos(const Surface<T>& surface, const Vec3<T>& n, const Vec3<T>& wo, const Vec3<T>& wi);
 inline Eigen::Vector3f BrdfCos(const SurfaceParams& surface, const Eigen::Vector3f& n,
-                               const Eigen::Vector3f& wo, const Eigen::Vector3f& wi);
+                               const Eigen::Vector3f& wo, const Eigen::Vector3f& wi) {
+  const Vec3<float> r = BrdfCos(Surface<float>{Broadcast<float>(surface.albedo), surface.alpha, surface.f0},
+                                Broadcast<float>(n), Broadcast<float>(wo), Broadcast<float>(wi));
+  return {r.x, r.y, r.z};
+}
 
 // A scene light with what sampling needs precomputed once.
 struct LightShape {
@@ -107,16 +196,18 @@ struct LightShape {
 // distance to sample (infinite for the sun), and the irradiance it delivers on
 // a plane facing it (before the surface cosine and shadowing). Zero irradiance
 // means the point is outside the light's cone or behind its emitting side.
+template <class T>
 struct LightSample {
-  Eigen::Vector3f wi = Eigen::Vector3f::Zero();
-  float distance = 0.f;
-  Eigen::Vector3f irradiance = Eigen::Vector3f::Zero();
+  Vec3<T> wi;
+  T distance;
+  Vec3<T> irradiance;
 };
 // (s, t) in [0, 1)^2 picks the point on an area light (centre at 0.5, 0.5);
 // other light types ignore it. Area lights emit from the side their
 // direction points to; each sample carries the whole light's irradiance, so
 // the caller averages several.
-inline LightSample SampleLight(const LightShape& light, const Eigen::Vector3f& p_world, float s, float t);
+template <class T>
+LightSample<T> SampleLight(const LightShape& light, const Vec3<T>& p_world, const T& s, const T& t);
 
 // Cell `index` of a stratified pattern of `count` points in the unit square
 // (a cols x rows grid, cols = ceil(sqrt(count))), jittered by (ju, jv) in
@@ -132,112 +223,133 @@ inline uint8_t LinearToSrgbByte(float linear) {
   // The negated comparison also sends NaN to 0.
   if (!(linear > 0.f)) return 0;
   if (linear >= 1.f) return 255;
-  const auto sample = static_cast<uint32_t>(linear * (kEncodeSamples - 1) + 0.5f);
-  const SrgbEncodeSteps& steps = EncodeSteps();
-  // A bucket spans at most a few codes (the curve is steepest near 0).
-  int code = steps.bucket_code[sample >> kEncodeBucketShift];
-  while (sample >= steps.first_sample[code + 1]) ++code;
-  return static_cast<uint8_t>(code);
+  const SrgbEncodeTable& table = EncodeTable();
+  const int code = table.cell_code[static_cast<int>(std::sqrt(linear) * kEncodeCells)];
+  return static_cast<uint8_t>(code + (linear >= table.first_linear[code + 1]));
 }
 
-inline Eigen::Vector3f BrdfCos(const SurfaceParams& surface, const Eigen::Vector3f& n,
-                               const Eigen::Vector3f& wo, const Eigen::Vector3f& wi) {
-  const float n_dot_l = n.dot(wi);
-  if (n_dot_l <= 0.f) return Eigen::Vector3f::Zero();
-  Eigen::Vector3f result = surface.albedo * (n_dot_l / kPi);
-  const float n_dot_v = std::max(n.dot(wo), 1e-4f);
-  if (surface.f0 > 0.f) {
-    const Eigen::Vector3f h_unnormalised = wo + wi;
-    const float h_norm = h_unnormalised.norm();
-    if (h_norm > 1e-6f) {
-      const float inv_h_norm = 1.f / h_norm;
-      const float n_dot_h = std::max(n.dot(h_unnormalised) * inv_h_norm, 0.f);
-      const float v_dot_h = std::max(wo.dot(h_unnormalised) * inv_h_norm, 0.f);
-      const float a2 = surface.alpha * surface.alpha;
-      const float denom = n_dot_h * n_dot_h * (a2 - 1.f) + 1.f;
-      // Height-correlated Smith visibility, G / (4 n.l n.v), Heitz 2014.
-      const float lambda_v = n_dot_l * std::sqrt(n_dot_v * n_dot_v * (1.f - a2) + a2);
-      const float lambda_l = n_dot_v * std::sqrt(n_dot_l * n_dot_l * (1.f - a2) + a2);
-      // D * V = a2 / (pi denom^2) * 0.5 / (lambda_v + lambda_l), one division.
-      const float d_vis = 0.5f * a2 / (kPi * denom * denom * (lambda_v + lambda_l));
-      const float one_minus = 1.f - v_dot_h;
-      const float one_minus2 = one_minus * one_minus;
-      const float fresnel = surface.f0 + (1.f - surface.f0) * one_minus2 * one_minus2 * one_minus;
-      result.array() += d_vis * fresnel * n_dot_l;
-    }
-  }
-  return result;
+// floor() for |x| < 2^31, without the libm call or rounding-mode work that
+// std::floor costs without SSE4.1.
+inline float FastFloor(float x) {
+  const float truncated = static_cast<float>(static_cast<int>(x));
+  return truncated > x ? truncated - 1.f : truncated;
 }
 
-inline LightSample SampleLight(const LightShape& light, const Eigen::Vector3f& p_world, float s, float t) {
-  LightSample out;
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> BrdfCos(const Surface<T>& surface, const Vec3<T>& n, const Vec3<T>& wo,
+                                              const Vec3<T>& wi) {
+  const T n_dot_l = Dot(n, wi);
+  const T n_dot_v = Max(Dot(n, wo), T(1e-4f));
+  const T diffuse = n_dot_l / kPi;
+  const Vec3<T> h_unnormalised = wo + wi;
+  const T h_norm = Sqrt(Dot(h_unnormalised, h_unnormalised));
+  const T inv_h_norm = 1.f / Max(h_norm, T(1e-6f));
+  const T n_dot_h = Max(Dot(n, h_unnormalised) * inv_h_norm, T(0.f));
+  const T v_dot_h = Max(Dot(wo, h_unnormalised) * inv_h_norm, T(0.f));
+  const T a2 = surface.alpha * surface.alpha;
+  const T denom = n_dot_h * n_dot_h * (a2 - 1.f) + 1.f;
+  // Height-correlated Smith visibility, G / (4 n.l n.v), Heitz 2014.
+  const T lambda_v = n_dot_l * Sqrt(n_dot_v * n_dot_v * (1.f - a2) + a2);
+  const T lambda_l = n_dot_v * Sqrt(n_dot_l * n_dot_l * (1.f - a2) + a2);
+  // D * V = a2 / (pi denom^2) * 0.5 / (lambda_v + lambda_l), one division.
+  const T d_vis = 0.5f * a2 / (kPi * denom * denom * (lambda_v + lambda_l));
+  const T one_minus = 1.f - v_dot_h;
+  const T one_minus2 = one_minus * one_minus;
+  const T fresnel = surface.f0 + (1.f - surface.f0) * one_minus2 * one_minus2 * one_minus;
+  const T specular = Select(surface.f0 > 0.f && h_norm > 1e-6f, d_vis * fresnel * n_dot_l, T(0.f));
+  const Vec3<T> result = {surface.albedo.x * diffuse + specular, surface.albedo.y * diffuse + specular,
+                          surface.albedo.z * diffuse + specular};
+  return Select(n_dot_l > 0.f, result, Vec3<T>{T(0.f), T(0.f), T(0.f)});
+}
+
+template <class T>
+[[gnu::always_inline]] inline LightSample<T> SampleLight(const LightShape& light, const Vec3<T>& p_world,
+                                                         const T& s, const T& t) {
+  const T zero(0.f);
   if (light.type == Light::Type::kSun) {
-    out.wi = -light.direction;
-    out.distance = std::numeric_limits<float>::infinity();
-    out.irradiance = light.radiant;
-    return out;
+    return {Broadcast<T>(-light.direction), T(std::numeric_limits<float>::infinity()),
+            Broadcast<T>(light.radiant)};
   }
-  Eigen::Vector3f p_light = light.position;
-  if (light.type == Light::Type::kArea)
-    p_light += (2.f * s - 1.f) * light.area_u + (2.f * t - 1.f) * light.area_v;
-  const Eigen::Vector3f to_light = p_light - p_world;
-  const float d2 = to_light.squaredNorm();
-  if (!(d2 > 1e-12f)) return out;
-  out.distance = std::sqrt(d2);
-  out.wi = to_light / out.distance;
+  Vec3<T> p_light = Broadcast<T>(light.position);
+  if (light.type == Light::Type::kArea) {
+    const T su = 2.f * s - 1.f, tv = 2.f * t - 1.f;
+    p_light = p_light + su * Broadcast<T>(light.area_u) + tv * Broadcast<T>(light.area_v);
+  }
+  const Vec3<T> to_light = p_light - p_world;
+  const T d2 = Dot(to_light, to_light);
+  const T distance = Sqrt(d2);
+  const Vec3<T> wi = (1.f / Max(distance, T(1e-6f))) * to_light;
+  T scale = zero;  // irradiance per unit radiant
   switch (light.type) {
     case Light::Type::kPoint:
-      out.irradiance = light.radiant / d2;
+      scale = 1.f / d2;
       break;
     case Light::Type::kSpot: {
-      const float cos_axis = -out.wi.dot(light.direction);
-      const float x = std::clamp(
-          (cos_axis - light.cos_outer) / std::max(light.cos_inner - light.cos_outer, 1e-6f), 0.f, 1.f);
-      out.irradiance = light.radiant * (x * x * (3.f - 2.f * x) / d2);  // smoothstep edge
+      const T cos_axis = -Dot(wi, Broadcast<T>(light.direction));
+      const T x =
+          Min(Max((cos_axis - light.cos_outer) / std::max(light.cos_inner - light.cos_outer, 1e-6f), zero),
+              T(1.f));
+      scale = x * x * (3.f - 2.f * x) / d2;  // smoothstep edge
       break;
     }
     case Light::Type::kArea: {
       // Radiance L over area A: E = L A cos_light / d^2 per sample.
-      const float cos_light = -out.wi.dot(light.direction);
-      if (cos_light <= 0.f) return out;
-      out.irradiance = light.radiant * (light.area * cos_light / d2);
+      const T cos_light = -Dot(wi, Broadcast<T>(light.direction));
+      scale = Select(cos_light > 0.f, light.area * cos_light / d2, zero);
       break;
     }
     case Light::Type::kSun:
       break;
   }
-  return out;
+  scale = Select(d2 > 1e-12f, scale, zero);
+  return {wi, distance, scale * Broadcast<T>(light.radiant)};
 }
 
-inline Eigen::Array4f MipTexture::Bilinear(const Eigen::Vector2f& uv, const Level& l) {
+inline __m128 MipTexture::Bilinear(const Eigen::Vector2f& uv, const Level& l) {
   // Texel centres sit at half-integers; v = 0 is the bottom row.
   const float w = static_cast<float>(l.width), h = static_cast<float>(l.height);
-  const float fx = uv.x() * w - 0.5f;
-  const float fy = (1.f - uv.y()) * h - 0.5f;
-  const float x_floor = std::floor(fx), y_floor = std::floor(fy);
+  // The clamp keeps FastFloor in range; texture coordinates that large have
+  // no sub-texel precision left anyway.
+  constexpr float kMaxTexel = 1e9f;
+  const float fx = std::clamp(uv.x() * w - 0.5f, -kMaxTexel, kMaxTexel);
+  const float fy = std::clamp((1.f - uv.y()) * h - 0.5f, -kMaxTexel, kMaxTexel);
+  const float x_floor = FastFloor(fx), y_floor = FastFloor(fy);
   const float ax = fx - x_floor, ay = fy - y_floor;
   // Repeat addressing in float (an integer modulo per lookup costs more than
   // the rest of the filter).
-  const int x0 =
-      std::clamp(static_cast<int>(x_floor - w * std::floor(x_floor * l.inv_width)), 0, l.width - 1);
+  const int x0 = std::clamp(static_cast<int>(x_floor - w * FastFloor(x_floor * l.inv_width)), 0, l.width - 1);
   const int y0 =
-      std::clamp(static_cast<int>(y_floor - h * std::floor(y_floor * l.inv_height)), 0, l.height - 1);
+      std::clamp(static_cast<int>(y_floor - h * FastFloor(y_floor * l.inv_height)), 0, l.height - 1);
   const int x1 = x0 + 1 == l.width ? 0 : x0 + 1, y1 = y0 + 1 == l.height ? 0 : y0 + 1;
-  const Eigen::Array4f* row0 = &l.texels[static_cast<size_t>(y0) * l.width];
-  const Eigen::Array4f* row1 = &l.texels[static_cast<size_t>(y1) * l.width];
-  return (1.f - ay) * ((1.f - ax) * row0[x0] + ax * row0[x1]) + ay * ((1.f - ax) * row1[x0] + ax * row1[x1]);
+  const std::array<uint16_t, 4>* row0 = &l.texels[static_cast<size_t>(y0) * l.width];
+  const std::array<uint16_t, 4>* row1 = &l.texels[static_cast<size_t>(y1) * l.width];
+  const auto texel = [](const std::array<uint16_t, 4>& t) {
+    const __m128i bits = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(t.data()));
+    return _mm_cvtepi32_ps(_mm_unpacklo_epi16(bits, _mm_setzero_si128()));
+  };
+  const __m128 wx1 = _mm_set1_ps(ax), wx0 = _mm_set1_ps(1.f - ax);
+  const __m128 top = _mm_add_ps(_mm_mul_ps(wx0, texel(row0[x0])), _mm_mul_ps(wx1, texel(row0[x1])));
+  const __m128 bottom = _mm_add_ps(_mm_mul_ps(wx0, texel(row1[x0])), _mm_mul_ps(wx1, texel(row1[x1])));
+  return _mm_add_ps(_mm_mul_ps(_mm_set1_ps((1.f - ay) * kTexelScale), top),
+                    _mm_mul_ps(_mm_set1_ps(ay * kTexelScale), bottom));
 }
 
 inline Eigen::Vector3f MipTexture::Sample(const Eigen::Vector2f& uv, float lod) const {
-  if (!std::isfinite(uv.x()) || !std::isfinite(uv.y())) return levels_.back().texels[0].head<3>().matrix();
+  const auto rgb = [](__m128 v) {
+    alignas(16) float out[4];
+    _mm_store_ps(out, v);
+    return Eigen::Vector3f(out[0], out[1], out[2]);
+  };
+  if (!std::isfinite(uv.x()) || !std::isfinite(uv.y())) return rgb(Bilinear({0.5f, 0.5f}, levels_.back()));
   const float max_lod = static_cast<float>(levels() - 1);
   const float clamped = std::isfinite(lod) ? std::clamp(lod, 0.f, max_lod) : max_lod;
   const int l0 = static_cast<int>(clamped);
   const float a = clamped - static_cast<float>(l0);
   const Level& fine = levels_[static_cast<size_t>(l0)];
-  if (a == 0.f) return Bilinear(uv, fine).head<3>().matrix();
+  if (a == 0.f) return rgb(Bilinear(uv, fine));
   const Level& coarse = levels_[static_cast<size_t>(l0 + 1)];
-  return ((1.f - a) * Bilinear(uv, fine) + a * Bilinear(uv, coarse)).head<3>().matrix();
+  return rgb(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(1.f - a), Bilinear(uv, fine)),
+                        _mm_mul_ps(_mm_set1_ps(a), Bilinear(uv, coarse))));
 }
 
 }  // namespace simslam::shading

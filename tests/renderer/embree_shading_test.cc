@@ -25,10 +25,6 @@ constexpr double kRadianceRelTol = 1e-4;  // float shading arithmetic
 // 1.5 * (0.5 px / fx)^2 = 2.3e-4 at fx = 40.
 constexpr double kSupersampleRelTol = 5e-4;
 constexpr double kCurveTol = 1e-5;  // float evaluation of the transfer curves
-// Of 100001 values in [0, 1], how many the sampled sRGB encoder may round to
-// the neighbouring code: each code boundary is missed by at most half a
-// sample step (0.5 / 65535), so about 255 * 2 * 0.5 / 65535 * 100001 ~ 400.
-constexpr int kMaxEncoderOffByOne = 1000;
 
 // The camera at the origin looking along +x at a wall 2 m away (front face
 // towards the camera) of the given material.
@@ -94,18 +90,24 @@ TEST(EmbreeShadingTest, ToneAndSrgbCurvesHitKnownValues) {
   for (int b = 0; b < 256; ++b) {
     EXPECT_EQ(shading::LinearToSrgbByte(shading::SrgbByteToLinear(static_cast<uint8_t>(b))), b);
   }
-  // Across [0, 1] the encoder is the exact curve rounded to the nearest code,
-  // off by one only where the curve is within half a sample step of a
-  // rounding boundary.
-  int off_by_one = 0;
+  // Across [0, 1] the encoder is the exact curve (in double) rounded to the
+  // nearest code: every float near each code boundary, and a sweep.
+  const auto exact = [](float x) {
+    const double c = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(static_cast<double>(x), 1.0 / 2.4) - 0.055;
+    return static_cast<int>(std::lround(255.0 * c));
+  };
+  for (int k = 1; k < 256; ++k) {
+    // The linear value where the curve crosses code k - 0.5.
+    const double srgb = (k - 0.5) / 255.0;
+    const double boundary = srgb <= 0.04045 ? srgb / 12.92 : std::pow((srgb + 0.055) / 1.055, 2.4);
+    float x = std::nextafter(static_cast<float>(boundary), 0.f);
+    for (int step = 0; step < 8; ++step, x = std::nextafter(x, 2.f))
+      ASSERT_EQ(shading::LinearToSrgbByte(x), exact(x)) << x;
+  }
   for (int i = 0; i <= 100000; ++i) {
     const float x = static_cast<float>(i) / 100000.f;
-    const int exact = static_cast<int>(std::lround(255.0 * shading::LinearToSrgb(x)));
-    const int code = shading::LinearToSrgbByte(x);
-    ASSERT_LE(std::abs(code - exact), 1) << x;
-    off_by_one += code != exact;
+    ASSERT_EQ(shading::LinearToSrgbByte(x), exact(x)) << x;
   }
-  EXPECT_LT(off_by_one, kMaxEncoderOffByOne);
 }
 
 // Normal incidence and normal light: GGX D = 1 / (pi alpha^2), Smith
