@@ -123,6 +123,11 @@ using Vec3L = shading::Vec3<Lanes>;
 Lanes Load(const float* lanes) { return Lanes(lanes, stdx::element_aligned); }
 void Store(const Lanes& lanes, float* out) { lanes.copy_to(out, stdx::element_aligned); }
 Vec3L Load3(const float* x, const float* y, const float* z) { return {Load(x), Load(y), Load(z)}; }
+void Store3(const Vec3L& v, float (&out)[3][kPacket]) {
+  Store(v.x, out[0]);
+  Store(v.y, out[1]);
+  Store(v.z, out[2]);
+}
 
 // The normals of a packet's camera-ray hits.
 struct PacketNormals {
@@ -160,9 +165,7 @@ PacketNormals FacingNormals(const std::vector<MeshShading>& meshes, const RTCRay
   const Lanes sign = shading::Select(out.back_face, Lanes(-1.f), Lanes(1.f));
   out.n_geo = sign * n;
   alignas(64) float shading_normal[3][kPacket];
-  Store(out.n_geo.x, shading_normal[0]);
-  Store(out.n_geo.y, shading_normal[1]);
-  Store(out.n_geo.z, shading_normal[2]);
+  Store3(out.n_geo, shading_normal);
   for (int i = 0; i < kPacket; ++i) {
     if (hits.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
     const MeshShading& mesh = meshes[hits.hit.geomID[i]];
@@ -445,6 +448,8 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
   // Ground truth from the centre rays; misses are written as 0 because the
   // images may be reused from the previous frame.
   const PacketNormals normals = FacingNormals(meshes_, primary);
+  alignas(64) float normal_lanes[3][kPacket];
+  Store3(normals.n, normal_lanes);
   for (int i = 0; i < kPacket; ++i) {
     if (!valid[i]) continue;
     const size_t pixel = static_cast<size_t>(lane_y[i]) * table.width + lane_x[i];
@@ -461,9 +466,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
     const float t = primary.ray.tfar[i];
     frame.range.data[pixel] = t;
     frame.depth_z.data[pixel] = t * table.z_over_range[pixel];
-    normal[0] = normals.n.x[i];
-    normal[1] = normals.n.y[i];
-    normal[2] = normals.n.z[i];
+    for (int k = 0; k < 3; ++k) normal[k] = normal_lanes[k][i];
     frame.instance.data[pixel] = mesh.instance_id;
     frame.semantic.data[pixel] = mesh.semantic;
     ++stats->hits;
@@ -528,16 +531,17 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
                             ? Vec3L{shading::FilmicToneCurve(linear.x), shading::FilmicToneCurve(linear.y),
                                     shading::FilmicToneCurve(linear.z)}
                             : linear;
+  alignas(64) float linear_lanes[3][kPacket], display_lanes[3][kPacket];
+  Store3(linear, linear_lanes);
+  Store3(display, display_lanes);
   for (int i = 0; i < kPacket; ++i) {
     if (!valid[i]) continue;
     float* out_linear = &frame.rgb_linear.at(lane_x[i], lane_y[i], 0);
     uint8_t* out = &frame.rgb.at(lane_x[i], lane_y[i], 0);
-    out_linear[0] = linear.x[i];
-    out_linear[1] = linear.y[i];
-    out_linear[2] = linear.z[i];
-    out[0] = shading::LinearToSrgbByte(display.x[i]);
-    out[1] = shading::LinearToSrgbByte(display.y[i]);
-    out[2] = shading::LinearToSrgbByte(display.z[i]);
+    for (int k = 0; k < 3; ++k) {
+      out_linear[k] = linear_lanes[k][i];
+      out[k] = shading::LinearToSrgbByte(display_lanes[k][i]);
+    }
   }
 }
 
@@ -604,9 +608,7 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
   // Shadow and AO rays start off the surface, on the side the camera sees.
   const Vec3L origin = sp.p + Lanes(kShadowRayOffset) * n_geo;
   alignas(64) float origin_lanes[3][kPacket];
-  Store(origin.x, origin_lanes[0]);
-  Store(origin.y, origin_lanes[1]);
-  Store(origin.z, origin_lanes[2]);
+  Store3(origin, origin_lanes);
 
   alignas(64) int ray_valid[kPacket];
   alignas(64) RTCRay16 shadow;
