@@ -15,19 +15,21 @@
 //   apart (a picture on a wall) never fight. Geometry nearer than kNearPlane
 //   is clipped (embree would see it).
 // - Ids and normals come from the same pass (multiple render targets: an
-//   RGBA16UI target read back exactly, an RGBA32F target for normal + depth).
+//   RGBA16UI target read back exactly, an RGBA32F target for normal + depth),
+//   and so does single-sample RGB: interpolation and the fragment loop are
+//   paid once.
 //   Front faces are the right-handed ones seen from the camera (clockwise in
 //   the y-mirrored window); normals turn towards the camera as in embree.
 // - RGB: Lambert + normalised Blinn-Phong from every scene light (area
 //   lights as a one-sided point at their centre; no shadows, no AO), plus
 //   Scene::ambient * albedo and emission, times exposure, then the shared
-//   ToneMapToSrgb8. With light_culling each mesh is lit only by the lights
-//   that the Embree light grid (built once at upload) lets reach its
+//   ToneMapToSrgb8. With light_culling each triangle is lit only by the
+//   lights that the Embree light grid (built once at upload) lets reach its
 //   bounds, so lamps in other rooms neither cost time nor shine through
-//   walls. The lit pass runs after the ground-truth pass with an
+//   walls. The shading passes run after a depth-only pass with an
 //   equal-depth test, so each visible fragment is shaded once whatever the
 //   overdraw. samples_per_pixel > 1 renders RGB with that many MSAA samples
-//   (capped by GL_MAX_SAMPLES) after a depth-only pass; area_light_samples,
+//   (capped by GL_MAX_SAMPLES) in a pass of its own; area_light_samples,
 //   ao_*, tile_size and seed do not apply (the output is deterministic), and
 //   Frame::rays_traced stays 0. gt_only skips the lighting.
 #include <embree3/rtcore.h>
@@ -67,15 +69,24 @@ struct OsmesaVertex {
   float color[3];  // linear; (1, 1, 1) without vertex colours
 };
 
+// A run of a mesh's index buffer whose triangles the same lights may reach.
+struct LightRange {
+  GLsizei first_index = 0;
+  GLsizei index_count = 0;
+  uint64_t light_mask = ~0ull;  // bit l set = scene light l may reach these triangles
+};
+
 struct GpuMesh {
   GLuint vao = 0;
   GLuint vertex_buffer = 0;
   GLuint index_buffer = 0;
   GLsizei index_count = 0;
   int material = 0;
-  bool has_uvs = false;         // a texture without uvs is not applied, as in embree
-  GLuint ids[2] = {0, 0};       // instance id, semantic class
-  uint64_t light_mask = ~0ull;  // bit l set = scene light l may reach this mesh
+  bool has_uvs = false;    // a texture without uvs is not applied, as in embree
+  GLuint ids[2] = {0, 0};  // instance id, semantic class
+  // Triangles sorted by light mask: a wall or floor mesh spans every room,
+  // and its own bounds would light each pixel of it with every lamp.
+  std::vector<LightRange> light_ranges;
 };
 
 // The lights as the colour shader's uniform arrays encode them.
@@ -161,13 +172,13 @@ Eigen::Matrix4f ClipFromCamera(const CameraModel& camera) {
   return P.cast<float>();
 }
 
-// Per scene mesh, the lights that may reach it: the union of the light
-// grid's cells over its bounds. The grid needs a BVH, so the non-emissive
-// meshes (the occluders, as in the ray tracer) go into a throwaway Embree
-// scene; only the masks are kept.
-std::vector<uint64_t> MeshLightMasks(const Scene& scene) {
+// The light grid of the scene's lights. It needs a BVH, so the
+// non-emissive meshes (the occluders, as in the ray tracer) go into a
+// throwaway Embree scene; only the grid's cells are kept. Without an Embree
+// device every light reaches everywhere.
+LightGrid BuildLightGrid(const Scene& scene) {
   RTCDevice device = rtcNewDevice(nullptr);
-  if (!device) return std::vector<uint64_t>(scene.meshes.size(), ~0ull);
+  if (!device) return LightGrid();
   RTCScene bvh = rtcNewScene(device);
   rtcSetSceneFlags(bvh, RTC_SCENE_FLAG_ROBUST);
   for (const Mesh& mesh : scene.meshes) {
@@ -180,16 +191,10 @@ std::vector<uint64_t> MeshLightMasks(const Scene& scene) {
   rtcCommitScene(bvh);
   std::vector<shading::LightShape> lights;
   for (const Light& light : scene.lights) lights.emplace_back(light);
-  const LightGrid grid(bvh, ~0u, lights, scene.Bounds());
-  std::vector<uint64_t> masks;
-  for (const Mesh& mesh : scene.meshes) {
-    Box3 bounds;
-    for (const Eigen::Vector3f& p : mesh.positions) bounds.Extend(p);
-    masks.push_back(grid.MaskInBox(bounds));
-  }
+  LightGrid grid(bvh, ~0u, lights, scene.Bounds());
   rtcReleaseScene(bvh);
   rtcReleaseDevice(device);
-  return masks;
+  return grid;
 }
 
 bool SameIntrinsics(const CameraModel& a, const CameraModel& b) {
@@ -221,8 +226,10 @@ class OsmesaRenderer final : public Renderer {
   std::vector<Material> materials_;
   std::mutex mutex_;  // one thread at a time in the (per-thread current) context
   GlContext context_;
-  GLuint gt_program_ = 0;     // ground truth, and the depth pre-pass for colour
-  GLuint color_program_ = 0;  // radiance, shading only the visible fragments
+  int samples_ = 1;           // per pixel of the radiance target
+  GLuint depth_program_ = 0;  // visibility only, for the pre-passes
+  GLuint gt_program_ = 0;     // ground truth
+  GLuint color_program_ = 0;  // radiance, and ground truth too when samples_ = 1
   std::vector<GpuMesh> meshes_;
   LightUniforms lights_;          // every scene light
   LightUniforms mesh_lights_;     // the subset of the last UploadLights, compacted
@@ -246,9 +253,11 @@ OsmesaRenderer::OsmesaRenderer(const Scene& scene, const RenderOptions& options)
   }
   std::lock_guard lock(mutex_);
   context_.MakeCurrent();
-  gt_program_ = BuildOsmesaProgram(false, true, 0);
-  color_program_ = BuildOsmesaProgram(true, false, static_cast<int>(scene.lights.size()));
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples_);
+  samples_ = std::clamp(options_.samples_per_pixel, 1, std::max(max_samples_, 1));
+  depth_program_ = BuildOsmesaProgram(false, false, 0);
+  gt_program_ = BuildOsmesaProgram(false, true, 0);
+  color_program_ = BuildOsmesaProgram(true, samples_ == 1, static_cast<int>(scene.lights.size()));
   UploadScene(scene);
   SetLightUniforms(scene);
   glEnable(GL_DEPTH_TEST);
@@ -275,9 +284,10 @@ void OsmesaRenderer::UploadScene(const Scene& scene) {
   }
   std::vector<OsmesaVertex> vertices;
   std::vector<uint32_t> indices;
-  const std::vector<uint64_t> light_masks = options_.light_culling && !options_.gt_only
-                                                ? MeshLightMasks(scene)
-                                                : std::vector<uint64_t>(scene.meshes.size(), ~0ull);
+  const bool cull_lights = options_.light_culling && !options_.gt_only;
+  const LightGrid grid = cull_lights ? BuildLightGrid(scene) : LightGrid();
+  std::vector<uint64_t> masks;
+  std::vector<uint32_t> order, sorted_indices;
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
     if (mesh.triangles.empty()) continue;
@@ -285,12 +295,35 @@ void OsmesaRenderer::UploadScene(const Scene& scene) {
     indices.clear();
     BuildVertices(mesh, &vertices, &indices);
     GpuMesh gpu;
+    if (!cull_lights) {
+      gpu.light_ranges.push_back({0, static_cast<GLsizei>(indices.size()), ~0ull});
+    } else {
+      masks.clear();
+      for (size_t i = 0; i < indices.size(); i += 3) {
+        Box3 bounds;
+        for (int k = 0; k < 3; ++k) bounds.Extend(Eigen::Vector3f(vertices[indices[i + k]].position));
+        masks.push_back(grid.MaskInBox(bounds));
+      }
+      order.resize(masks.size());
+      for (size_t t = 0; t < order.size(); ++t) order[t] = static_cast<uint32_t>(t);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](uint32_t a, uint32_t b) { return masks[a] < masks[b]; });
+      sorted_indices.clear();
+      for (uint32_t t : order) {
+        const auto first = static_cast<GLsizei>(sorted_indices.size());
+        for (int k = 0; k < 3; ++k) sorted_indices.push_back(indices[3 * t + k]);
+        if (gpu.light_ranges.empty() || gpu.light_ranges.back().light_mask != masks[t]) {
+          gpu.light_ranges.push_back({first, 0, masks[t]});
+        }
+        gpu.light_ranges.back().index_count += 3;
+      }
+      indices.swap(sorted_indices);
+    }
     gpu.index_count = static_cast<GLsizei>(indices.size());
     gpu.material = mesh.material;
     gpu.has_uvs = !mesh.uvs.empty();
     gpu.ids[0] = mesh.instance_id;
     gpu.ids[1] = static_cast<GLuint>(mesh.semantic);
-    gpu.light_mask = light_masks[m];
     glGenVertexArrays(1, &gpu.vao);
     glBindVertexArray(gpu.vao);
     glGenBuffers(1, &gpu.vertex_buffer);
@@ -387,12 +420,11 @@ void OsmesaRenderer::DeleteTargets() {
 }
 
 void OsmesaRenderer::EnsureTargets(int width, int height) {
-  const int samples = std::clamp(options_.samples_per_pixel, 1, std::max(max_samples_, 1));
-  if (targets_.width == width && targets_.height == height && targets_.samples == samples) return;
+  if (targets_.width == width && targets_.height == height && targets_.samples == samples_) return;
   DeleteTargets();
   targets_.width = width;
   targets_.height = height;
-  targets_.samples = samples;
+  targets_.samples = samples_;
   GLenum formats[4];
   formats[kRadianceOutput] = GL_RGBA32F;
   formats[kNormalDepthOutput] = GL_RGBA32F;
@@ -408,16 +440,16 @@ void OsmesaRenderer::EnsureTargets(int width, int height) {
                               GL_RENDERBUFFER, targets_.renderbuffers[i]);
   }
   SIMSLAM_CHECK(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
-  if (samples > 1) {
+  if (samples_ > 1) {
     glGenFramebuffers(1, &targets_.msaa_fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, targets_.msaa_fbo);
     glGenRenderbuffers(2, targets_.msaa_renderbuffers);
     glBindRenderbuffer(GL_RENDERBUFFER, targets_.msaa_renderbuffers[0]);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA32F, width, height);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA32F, width, height);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
                               targets_.msaa_renderbuffers[0]);
     glBindRenderbuffer(GL_RENDERBUFFER, targets_.msaa_renderbuffers[1]);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width, height);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width, height);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
                               targets_.msaa_renderbuffers[1]);
     SIMSLAM_CHECK(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE);
@@ -444,10 +476,17 @@ void OsmesaRenderer::DrawMeshes(GLuint program, bool bind_materials) {
       const bool textured = material.texture >= 0 && mesh.has_uvs;
       glUniform1i(has_texture, textured);
       if (textured) glBindTexture(GL_TEXTURE_2D, textures_[material.texture]);
-      UploadLights(mesh.light_mask);
     }
     glBindVertexArray(mesh.vao);
-    glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+    if (!bind_materials) {
+      glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+      continue;
+    }
+    for (const LightRange& range : mesh.light_ranges) {
+      UploadLights(range.light_mask);
+      glDrawElements(GL_TRIANGLES, range.index_count, GL_UNSIGNED_INT,
+                     reinterpret_cast<const void*>(range.first_index * sizeof(uint32_t)));
+    }
   }
   glBindVertexArray(0);
 }
@@ -479,7 +518,7 @@ void OsmesaRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   const Eigen::Vector3f camera_position_world = T_world_camera.translation().cast<float>();
   const bool with_color = !options_.gt_only;
   const bool supersample = with_color && targets_.samples > 1;
-  for (GLuint program : {gt_program_, color_program_}) {
+  for (GLuint program : {depth_program_, gt_program_, color_program_}) {
     glUseProgram(program);
     glUniformMatrix4fv(glGetUniformLocation(program, "T_camera_world"), 1, GL_FALSE, T_camera_world.data());
     glUniformMatrix4fv(glGetUniformLocation(program, "clip_from_camera"), 1, GL_FALSE,
@@ -494,44 +533,54 @@ void OsmesaRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   const GLuint zero_ids[4] = {0, 0, 0, 0};
   const GLenum radiance_buffer = GL_COLOR_ATTACHMENT0 + kRadianceOutput;
 
-  // Ground truth. No-hit pixels keep the clear values: 0 in every channel.
   glBindFramebuffer(GL_FRAMEBUFFER, targets_.fbo);
-  GLenum gt_buffers[3];
-  gt_buffers[kRadianceOutput] = GL_NONE;
-  gt_buffers[kNormalDepthOutput] = GL_COLOR_ATTACHMENT0 + kNormalDepthOutput;
-  gt_buffers[kIdsOutput] = GL_COLOR_ATTACHMENT0 + kIdsOutput;
-  glDrawBuffers(3, gt_buffers);
-  glClearBufferfv(GL_COLOR, kNormalDepthOutput, zero);
-  glClearBufferuiv(GL_COLOR, kIdsOutput, zero_ids);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
   glClear(GL_DEPTH_BUFFER_BIT);
-  DrawMeshes(gt_program_, false);
-
   if (with_color) {
-    // The lit shader runs once per visible fragment: the depth of the pass
-    // above (or of a depth-only pass into the MSAA target) is tested for
-    // equality, which invariant gl_Position makes exact. Without it every
-    // overdrawn fragment would be shaded, several times the cost.
-    if (supersample) {
-      glBindFramebuffer(GL_FRAMEBUFFER, targets_.msaa_fbo);
-      glDrawBuffer(GL_NONE);
-      glClear(GL_DEPTH_BUFFER_BIT);
-      DrawMeshes(gt_program_, false);
-    }
+    // Visibility first, with a shader that writes nothing; the shading
+    // passes then test depth for equality, which invariant gl_Position
+    // makes exact, so they run once per visible fragment whatever the
+    // overdraw (2.5 fragments per pixel from inside the default apartment).
+    // The ground-truth shader alone is cheaper than this pre-pass.
+    glDrawBuffer(GL_NONE);
+    DrawMeshes(depth_program_, false);
+    glDepthFunc(GL_EQUAL);
+    glDepthMask(GL_FALSE);
+  }
+
+  // Ground truth, and single-sample radiance in the same pass. No-hit
+  // pixels keep the clear values: 0 in every channel, the ambient sky
+  // radiance in RGB.
+  const bool merged = with_color && !supersample;
+  GLenum buffers[3];
+  buffers[kRadianceOutput] = merged ? radiance_buffer : GL_NONE;
+  buffers[kNormalDepthOutput] = GL_COLOR_ATTACHMENT0 + kNormalDepthOutput;
+  buffers[kIdsOutput] = GL_COLOR_ATTACHMENT0 + kIdsOutput;
+  glDrawBuffers(3, buffers);
+  glClearBufferfv(GL_COLOR, kNormalDepthOutput, zero);
+  glClearBufferuiv(GL_COLOR, kIdsOutput, zero_ids);
+  if (merged) glClearBufferfv(GL_COLOR, kRadianceOutput, sky);
+  DrawMeshes(merged ? color_program_ : gt_program_, merged);
+
+  if (supersample) {
+    glBindFramebuffer(GL_FRAMEBUFFER, targets_.msaa_fbo);
+    glDrawBuffer(GL_NONE);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    DrawMeshes(depth_program_, false);
     glDrawBuffers(1, &radiance_buffer);
-    glClearBufferfv(GL_COLOR, 0, sky);  // ambient sky radiance where nothing is hit
+    glClearBufferfv(GL_COLOR, 0, sky);
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
     DrawMeshes(color_program_, true);
-    if (supersample) {
-      // Resolve the samples into the single-sample radiance target.
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, targets_.msaa_fbo);
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets_.fbo);
-      glDrawBuffers(1, &radiance_buffer);
-      glBlitFramebuffer(0, 0, camera.width, camera.height, 0, 0, camera.width, camera.height,
-                        GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    }
+    // Resolve the samples into the single-sample radiance target.
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, targets_.msaa_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets_.fbo);
+    glDrawBuffers(1, &radiance_buffer);
+    glBlitFramebuffer(0, 0, camera.width, camera.height, 0, 0, camera.width, camera.height,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
   }
   ReadBack(camera, frame);
 }

@@ -1,6 +1,7 @@
 // GLSL sources and program building for the rasterizer backend: one vertex
 // shader, one fragment shader compiled in variants that write the lit
-// colour, the ground-truth channels, or both (multiple render targets).
+// colour, the ground-truth channels, both (multiple render targets), or
+// nothing (the depth-only pre-pass).
 #pragma once
 
 #define GL_GLEXT_PROTOTYPES
@@ -25,8 +26,9 @@ inline constexpr GLuint kColorAttribute = 3;
 inline constexpr int kMaxOsmesaLights = 64;
 
 // Compiles and links the program; write_color and write_gt select the
-// outputs, light_count sizes the light arrays. A compile or link error is
-// our bug (the sources are fixed), so it aborts with the GL info log.
+// outputs (neither: depth only), light_count sizes the light arrays. A
+// compile or link error is our bug (the sources are fixed), so it aborts
+// with the GL info log.
 GLuint BuildOsmesaProgram(bool write_color, bool write_gt, int light_count);
 
 }  // namespace simslam
