@@ -531,16 +531,19 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
                             ? Vec3L{shading::FilmicToneCurve(linear.x), shading::FilmicToneCurve(linear.y),
                                     shading::FilmicToneCurve(linear.z)}
                             : linear;
-  alignas(64) float linear_lanes[3][kPacket], display_lanes[3][kPacket];
+  alignas(64) float linear_lanes[3][kPacket];
+  uint8_t codes[3][kPacket];
   Store3(linear, linear_lanes);
-  Store3(display, display_lanes);
+  shading::LinearToSrgbBytes(display.x, codes[0]);
+  shading::LinearToSrgbBytes(display.y, codes[1]);
+  shading::LinearToSrgbBytes(display.z, codes[2]);
   for (int i = 0; i < kPacket; ++i) {
     if (!valid[i]) continue;
     float* out_linear = &frame.rgb_linear.at(lane_x[i], lane_y[i], 0);
     uint8_t* out = &frame.rgb.at(lane_x[i], lane_y[i], 0);
     for (int k = 0; k < 3; ++k) {
       out_linear[k] = linear_lanes[k][i];
-      out[k] = shading::LinearToSrgbByte(display_lanes[k][i]);
+      out[k] = codes[k][i];
     }
   }
 }
@@ -562,7 +565,15 @@ PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hit
   Store(t * Load(spread) / shading::Max(shading::Dot(normals.n_geo, out.wo), Lanes(kMinFootprintCos)),
         footprint);
   alignas(64) float albedo[3][kPacket], emission[3][kPacket], alpha[kPacket], f0[kPacket];
+  // Texture lookups are gathered per texture and made for all its lanes at
+  // once: lane i reads texture texture_of[i] (-1 = none) at (tu, tv) with
+  // mip level log2(texels).
+  int texture_of[kPacket];
+  alignas(64) float tu[kPacket], tv[kPacket], texels[kPacket];
   for (int i = 0; i < kPacket; ++i) {
+    texture_of[i] = -1;
+    tu[i] = tv[i] = 0.f;
+    texels[i] = 1.f;
     if (!hit[i]) {
       for (int k = 0; k < 3; ++k) albedo[k][i] = emission[k][i] = 0.f;
       alpha[i] = 1.f;
@@ -576,15 +587,16 @@ PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hit
     const Eigen::Vector3i& tri = mesh.triangles[prim];
     const float w = 1.f - u - v;
     // Vertex colours replace the material colour; the texture multiplies either.
-    Eigen::Vector3f colour =
+    const Eigen::Vector3f colour =
         mesh.colors.empty()
             ? material.surface.albedo
             : Eigen::Vector3f(w * mesh.colors[tri[0]] + u * mesh.colors[tri[1]] + v * mesh.colors[tri[2]]);
     if (material.texture >= 0 && !mesh.uvs.empty()) {
-      const shading::MipTexture& texture = textures_[material.texture];
       const Eigen::Vector2f uv = w * mesh.uvs[tri[0]] + u * mesh.uvs[tri[1]] + v * mesh.uvs[tri[2]];
-      const float texels = footprint[i] * mesh.uv_per_metre[prim] * texture.texels_per_uv();
-      colour = colour.cwiseProduct(texture.Sample(uv, std::log2(std::max(texels, 1e-8f))));
+      texture_of[i] = material.texture;
+      tu[i] = uv.x();
+      tv[i] = uv.y();
+      texels[i] = footprint[i] * mesh.uv_per_metre[prim] * textures_[material.texture].texels_per_uv();
     }
     for (int k = 0; k < 3; ++k) {
       albedo[k][i] = colour[k];
@@ -592,6 +604,26 @@ PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hit
     }
     alpha[i] = material.surface.alpha;
     f0[i] = material.surface.f0;
+  }
+  bool pending[kPacket];
+  for (int i = 0; i < kPacket; ++i) pending[i] = texture_of[i] >= 0;
+  for (int first = 0; first < kPacket; ++first) {
+    if (!pending[first]) continue;
+    const int texture = texture_of[first];
+    bool active[kPacket];
+    alignas(64) float lod[kPacket];
+    for (int i = 0; i < kPacket; ++i) {
+      active[i] = pending[i] && texture_of[i] == texture;
+      pending[i] &= !active[i];
+      lod[i] = active[i] ? std::log2(std::max(texels[i], 1e-8f)) : 0.f;
+    }
+    const Vec3L texel = textures_[texture].Sample(Load(tu), Load(tv), Load(lod), active);
+    alignas(64) float texel_lanes[3][kPacket];
+    Store3(texel, texel_lanes);
+    for (int i = 0; i < kPacket; ++i) {
+      if (!active[i]) continue;
+      for (int k = 0; k < 3; ++k) albedo[k][i] *= texel_lanes[k][i];
+    }
   }
   out.surface = {Load3(albedo[0], albedo[1], albedo[2]), Load(alpha), Load(f0)};
   out.emission = Load3(emission[0], emission[1], emission[2]);

@@ -90,18 +90,12 @@ MipTexture::MipTexture(const ImageRgb8& srgb) {
   texels_per_uv_ = std::sqrt(static_cast<float>(base_width) * static_cast<float>(base_height));
   int width = base_width, height = base_height;
   while (true) {
-    Level level;
-    level.width = width;
-    level.height = height;
-    level.inv_width = 1.f / static_cast<float>(width);
-    level.inv_height = 1.f / static_cast<float>(height);
-    level.texels.resize(linear.size());
-    for (size_t i = 0; i < linear.size(); ++i) {
+    levels_.push_back({width, height, texels_.size()});
+    for (const Eigen::Array4f& texel : linear) {
+      std::array<uint16_t, 4>& out = texels_.emplace_back();
       for (int k = 0; k < 4; ++k)
-        level.texels[i][k] =
-            static_cast<uint16_t>(std::lround(std::clamp(linear[i][k], 0.f, 1.f) / kTexelScale));
+        out[k] = static_cast<uint16_t>(std::lround(std::clamp(texel[k], 0.f, 1.f) / kTexelScale));
     }
-    levels_.push_back(std::move(level));
     if (width == 1 && height == 1) break;
     // Box filter in linear space (filtering sRGB values would darken edges);
     // odd sizes drop their last row/column, a bias of at most one texel.

@@ -22,6 +22,8 @@
 
 namespace simslam::shading {
 
+namespace stdx = std::experimental;
+
 inline constexpr float kPi = std::numbers::pi_v<float>;
 
 // The IEC 61966-2-1 curves on [0, 1] (inputs are clamped).
@@ -42,45 +44,14 @@ struct SrgbEncodeTable {
   float first_linear[257];          // smallest linear value of code k; [256] = infinity
 };
 const SrgbEncodeTable& EncodeTable();
-
-// A texture decoded to linear RGB with its box-filtered mip chain, built once
-// at scene upload. Texture coordinates follow the OpenGL/OBJ convention:
-// (0, 0) is the bottom-left corner of the image, and they repeat outside [0, 1].
-class MipTexture {
- public:
-  explicit MipTexture(const ImageRgb8& srgb);
-
-  // Trilinear lookup; `lod` is log2 of the footprint in level-0 texels
-  // (<= 0 = the full-resolution level, clamped at the 1x1 level).
-  Eigen::Vector3f Sample(const Eigen::Vector2f& uv, float lod) const;
-  int levels() const { return static_cast<int>(levels_.size()); }
-  // Geometric mean of the level-0 width and height, the texel count per unit
-  // of texture coordinate used to convert a footprint into a level.
-  float texels_per_uv() const { return texels_per_uv_; }
-
- private:
-  struct Level {
-    int width = 0;
-    int height = 0;
-    float inv_width = 1.f, inv_height = 1.f;
-    // Row-major, row 0 = image top; linear RGB and a zero in 16-bit fixed
-    // point (a step of 1/65535, a few percent of the darkest 8-bit sRGB
-    // step), so a texel is one 8-byte load and the filter runs on all
-    // channels at once. Half the size of floats: textures are read from
-    // beyond the L2 cache every frame.
-    std::vector<std::array<uint16_t, 4>> texels;
-  };
-  static __m128 Bilinear(const Eigen::Vector2f& uv, const Level& l);
-  static constexpr float kTexelScale = 1.f / 65535.f;
-  std::vector<Level> levels_;
-  float texels_per_uv_ = 1.f;
-};
+// LinearToSrgbByte of N values at once, into out[0, N).
+template <int N>
+void LinearToSrgbBytes(const stdx::fixed_size_simd<float, N>& linear, uint8_t* out);
 
 // Shading code generic over its number type T: float for one sample, or
 // Lanes<N> (std::experimental::simd) for N samples at once, one per lane of
 // a ray packet, where every lane computes what the float code would. Light
 // types and material fields that are uniform across a packet stay scalar.
-namespace stdx = std::experimental;
 template <int N>
 using Lanes = stdx::fixed_size_simd<float, N>;
 
@@ -156,6 +127,52 @@ template <class T>
   return Select(x > 0.f, Min(y, T(1.f)), T(0.f));
 }
 
+// A texture decoded to linear RGB with its box-filtered mip chain, built once
+// at scene upload. Texture coordinates follow the OpenGL/OBJ convention:
+// (0, 0) is the bottom-left corner of the image, and they repeat outside [0, 1].
+class MipTexture {
+ public:
+  explicit MipTexture(const ImageRgb8& srgb);
+
+  // Trilinear lookups of N lanes at once, of the lanes where `active` is set
+  // (the others return zeros): `lod` is log2 of the footprint in level-0
+  // texels (<= 0 = the full-resolution level, clamped at the 1x1 level).
+  // Non-finite coordinates or levels read the 1x1 level.
+  template <int N>
+  Vec3<Lanes<N>> Sample(const Lanes<N>& u, const Lanes<N>& v, const Lanes<N>& lod, const bool* active) const;
+  int levels() const { return static_cast<int>(levels_.size()); }
+  // Geometric mean of the level-0 width and height, the texel count per unit
+  // of texture coordinate used to convert a footprint into a level.
+  float texels_per_uv() const { return texels_per_uv_; }
+
+ private:
+  struct Level {
+    int width = 0;
+    int height = 0;
+    size_t offset = 0;  // of the level's first texel in texels_
+  };
+  // The four bilinear taps of each lane in one level: texel indices and
+  // weights (the weights times `scale`).
+  template <int N>
+  struct Taps {
+    stdx::fixed_size_simd<int, N> index[4];
+    Lanes<N> weight[4];
+  };
+  template <int N>
+  Taps<N> LevelTaps(const Lanes<N>& u, const Lanes<N>& v, const stdx::fixed_size_simd<int, N>& level,
+                    const Lanes<N>& scale) const;
+
+  static constexpr float kTexelScale = 1.f / 65535.f;
+  std::vector<Level> levels_;
+  // All levels, row-major, row 0 = image top; linear RGB and a zero in
+  // 16-bit fixed point (a step of 1/65535, a few percent of the darkest
+  // 8-bit sRGB step), so a texel is one 8-byte load and the filter runs on
+  // all channels at once. Half the size of floats: textures are read from
+  // beyond the L2 cache every frame.
+  std::vector<std::array<uint16_t, 4>> texels_;
+  float texels_per_uv_ = 1.f;
+};
+
 // GGX microfacet specular (Smith height-correlated visibility, Schlick
 // Fresnel) plus Lambert diffuse, times cos(theta_i): the factor that turns
 // irradiance-per-cosine from a light into reflected radiance. `n`, `wo`
@@ -226,6 +243,24 @@ inline uint8_t LinearToSrgbByte(float linear) {
   const SrgbEncodeTable& table = EncodeTable();
   const int code = table.cell_code[static_cast<int>(std::sqrt(linear) * kEncodeCells)];
   return static_cast<uint8_t>(code + (linear >= table.first_linear[code + 1]));
+}
+
+template <int N>
+void LinearToSrgbBytes(const stdx::fixed_size_simd<float, N>& linear, uint8_t* out) {
+  using Ints = stdx::fixed_size_simd<int, N>;
+  stdx::fixed_size_simd<float, N> x = stdx::min(linear, stdx::fixed_size_simd<float, N>(1.f));
+  where(!(linear > 0.f), x) = 0.f;  // NaN too
+  const Ints cell = stdx::min(stdx::static_simd_cast<Ints>(stdx::sqrt(x) * static_cast<float>(kEncodeCells)),
+                              Ints(kEncodeCells - 1));
+  alignas(64) int cells[N];
+  alignas(64) float values[N];
+  cell.copy_to(cells, stdx::element_aligned);
+  x.copy_to(values, stdx::element_aligned);
+  const SrgbEncodeTable& table = EncodeTable();
+  for (int i = 0; i < N; ++i) {
+    const int code = table.cell_code[cells[i]];
+    out[i] = static_cast<uint8_t>(code + (values[i] >= table.first_linear[code + 1]));
+  }
 }
 
 // floor() for |x| < 2^31, without the libm call or rounding-mode work that
@@ -305,51 +340,90 @@ template <class T>
   return {wi, distance, scale * Broadcast<T>(light.radiant)};
 }
 
-inline __m128 MipTexture::Bilinear(const Eigen::Vector2f& uv, const Level& l) {
-  // Texel centres sit at half-integers; v = 0 is the bottom row.
-  const float w = static_cast<float>(l.width), h = static_cast<float>(l.height);
-  // The clamp keeps FastFloor in range; texture coordinates that large have
-  // no sub-texel precision left anyway.
-  constexpr float kMaxTexel = 1e9f;
-  const float fx = std::clamp(uv.x() * w - 0.5f, -kMaxTexel, kMaxTexel);
-  const float fy = std::clamp((1.f - uv.y()) * h - 0.5f, -kMaxTexel, kMaxTexel);
-  const float x_floor = FastFloor(fx), y_floor = FastFloor(fy);
-  const float ax = fx - x_floor, ay = fy - y_floor;
-  // Repeat addressing in float (an integer modulo per lookup costs more than
-  // the rest of the filter).
-  const int x0 = std::clamp(static_cast<int>(x_floor - w * FastFloor(x_floor * l.inv_width)), 0, l.width - 1);
-  const int y0 =
-      std::clamp(static_cast<int>(y_floor - h * FastFloor(y_floor * l.inv_height)), 0, l.height - 1);
-  const int x1 = x0 + 1 == l.width ? 0 : x0 + 1, y1 = y0 + 1 == l.height ? 0 : y0 + 1;
-  const std::array<uint16_t, 4>* row0 = &l.texels[static_cast<size_t>(y0) * l.width];
-  const std::array<uint16_t, 4>* row1 = &l.texels[static_cast<size_t>(y1) * l.width];
-  const auto texel = [](const std::array<uint16_t, 4>& t) {
-    const __m128i bits = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(t.data()));
-    return _mm_cvtepi32_ps(_mm_unpacklo_epi16(bits, _mm_setzero_si128()));
+template <int N>
+MipTexture::Taps<N> MipTexture::LevelTaps(const Lanes<N>& u, const Lanes<N>& v,
+                                          const stdx::fixed_size_simd<int, N>& level,
+                                          const Lanes<N>& scale) const {
+  using F = Lanes<N>;
+  using I = stdx::fixed_size_simd<int, N>;
+  alignas(64) int level_lanes[N], width_lanes[N], height_lanes[N], offset_lanes[N];
+  level.copy_to(level_lanes, stdx::element_aligned);
+  for (int i = 0; i < N; ++i) {
+    const Level& l = levels_[static_cast<size_t>(level_lanes[i])];
+    width_lanes[i] = l.width;
+    height_lanes[i] = l.height;
+    offset_lanes[i] = static_cast<int>(l.offset);
+  }
+  const I width(width_lanes, stdx::element_aligned), height(height_lanes, stdx::element_aligned);
+  const F w = stdx::static_simd_cast<F>(width), h = stdx::static_simd_cast<F>(height);
+  // floor() for |x| < 2^31, which the clamp below guarantees (coordinates
+  // that large have no sub-texel precision left anyway).
+  const auto floor = [](const F& x) {
+    F t = stdx::static_simd_cast<F>(stdx::static_simd_cast<I>(x));
+    where(t > x, t) -= 1.f;
+    return t;
   };
-  const __m128 wx1 = _mm_set1_ps(ax), wx0 = _mm_set1_ps(1.f - ax);
-  const __m128 top = _mm_add_ps(_mm_mul_ps(wx0, texel(row0[x0])), _mm_mul_ps(wx1, texel(row0[x1])));
-  const __m128 bottom = _mm_add_ps(_mm_mul_ps(wx0, texel(row1[x0])), _mm_mul_ps(wx1, texel(row1[x1])));
-  return _mm_add_ps(_mm_mul_ps(_mm_set1_ps((1.f - ay) * kTexelScale), top),
-                    _mm_mul_ps(_mm_set1_ps(ay * kTexelScale), bottom));
+  constexpr float kMaxTexel = 1e9f;
+  // Texel centres sit at half-integers; v = 0 is the bottom row.
+  const F fx = stdx::clamp(u * w - 0.5f, F(-kMaxTexel), F(kMaxTexel));
+  const F fy = stdx::clamp((1.f - v) * h - 0.5f, F(-kMaxTexel), F(kMaxTexel));
+  const F x_floor = floor(fx), y_floor = floor(fy);
+  const F ax = fx - x_floor, ay = fy - y_floor;
+  // Repeat addressing in float (an integer modulo costs more than the rest
+  // of the filter).
+  const I x0 = stdx::clamp(stdx::static_simd_cast<I>(x_floor - w * floor(x_floor / w)), I(0), width - 1);
+  const I y0 = stdx::clamp(stdx::static_simd_cast<I>(y_floor - h * floor(y_floor / h)), I(0), height - 1);
+  I x1 = x0 + 1, y1 = y0 + 1;
+  where(x1 == width, x1) = 0;
+  where(y1 == height, y1) = 0;
+  const I offset(offset_lanes, stdx::element_aligned);
+  const I row0 = offset + y0 * width, row1 = offset + y1 * width;
+  const F top = (1.f - ay) * scale, bottom = ay * scale;
+  return {{row0 + x0, row0 + x1, row1 + x0, row1 + x1},
+          {(1.f - ax) * top, ax * top, (1.f - ax) * bottom, ax * bottom}};
 }
 
-inline Eigen::Vector3f MipTexture::Sample(const Eigen::Vector2f& uv, float lod) const {
-  const auto rgb = [](__m128 v) {
-    alignas(16) float out[4];
-    _mm_store_ps(out, v);
-    return Eigen::Vector3f(out[0], out[1], out[2]);
-  };
-  if (!std::isfinite(uv.x()) || !std::isfinite(uv.y())) return rgb(Bilinear({0.5f, 0.5f}, levels_.back()));
+template <int N>
+Vec3<Lanes<N>> MipTexture::Sample(const Lanes<N>& u, const Lanes<N>& v, const Lanes<N>& lod,
+                                  const bool* active) const {
+  using F = Lanes<N>;
+  using I = stdx::fixed_size_simd<int, N>;
+  const auto finite = stdx::isfinite(u) && stdx::isfinite(v);
   const float max_lod = static_cast<float>(levels() - 1);
-  const float clamped = std::isfinite(lod) ? std::clamp(lod, 0.f, max_lod) : max_lod;
-  const int l0 = static_cast<int>(clamped);
-  const float a = clamped - static_cast<float>(l0);
-  const Level& fine = levels_[static_cast<size_t>(l0)];
-  if (a == 0.f) return rgb(Bilinear(uv, fine));
-  const Level& coarse = levels_[static_cast<size_t>(l0 + 1)];
-  return rgb(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(1.f - a), Bilinear(uv, fine)),
-                        _mm_mul_ps(_mm_set1_ps(a), Bilinear(uv, coarse))));
+  F clamped(max_lod);
+  where(finite && stdx::isfinite(lod), clamped) = stdx::clamp(lod, F(0.f), F(max_lod));
+  const I fine = stdx::static_simd_cast<I>(clamped);  // floor: clamped >= 0
+  const F a = clamped - stdx::static_simd_cast<F>(fine);
+  const F safe_u = Select(finite, u, F(0.5f)), safe_v = Select(finite, v, F(0.5f));
+  const Taps<N> taps[2] = {LevelTaps(safe_u, safe_v, fine, (1.f - a) * kTexelScale),
+                           LevelTaps(safe_u, safe_v, stdx::min(fine + 1, I(levels() - 1)), a * kTexelScale)};
+  alignas(64) int index[2][4][N];
+  alignas(64) float weight[2][4][N];
+  for (int l = 0; l < 2; ++l) {
+    for (int k = 0; k < 4; ++k) {
+      taps[l].index[k].copy_to(index[l][k], stdx::element_aligned);
+      taps[l].weight[k].copy_to(weight[l][k], stdx::element_aligned);
+    }
+  }
+  alignas(64) float rgb[3][N];
+  for (int i = 0; i < N; ++i) {
+    __m128 sum = _mm_setzero_ps();
+    if (active[i]) {
+      for (int l = 0; l < 2; ++l) {
+        for (int k = 0; k < 4; ++k) {
+          const __m128i bits = _mm_loadl_epi64(
+              reinterpret_cast<const __m128i*>(texels_[static_cast<size_t>(index[l][k][i])].data()));
+          const __m128 texel = _mm_cvtepi32_ps(_mm_unpacklo_epi16(bits, _mm_setzero_si128()));
+          sum = _mm_add_ps(sum, _mm_mul_ps(_mm_set1_ps(weight[l][k][i]), texel));
+        }
+      }
+    }
+    alignas(16) float out[4];
+    _mm_store_ps(out, sum);
+    for (int c = 0; c < 3; ++c) rgb[c][i] = out[c];
+  }
+  return {F(rgb[0], stdx::element_aligned), F(rgb[1], stdx::element_aligned),
+          F(rgb[2], stdx::element_aligned)};
 }
 
 }  // namespace simslam::shading
