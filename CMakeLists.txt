@@ -15,6 +15,16 @@ option(SIMSLAM_WERROR "Treat warnings as errors (CI)" OFF)
 option(SIMSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIMSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SIMSLAM_BUILD_BENCH "Build the Google Benchmark suite" ON)
+set(SIMSLAM_ARCH "" CACHE STRING
+    "Target CPU for -march (e.g. native, x86-64-v4); empty = the compiler's portable default")
+
+# No fused multiply-add contraction, so a build for a wider instruction set
+# (SIMSLAM_ARCH) computes the same floats and writes the same bytes as the
+# portable one (checked on renders of the default apartment, docs/architecture.md).
+add_compile_options(-ffp-contract=off)
+if(SIMSLAM_ARCH)
+  add_compile_options(-march=${SIMSLAM_ARCH})
+endif()
 
 include(cmake/SimslamModule.cmake)
 

@@ -24,11 +24,13 @@ renderer: {preset: quality}
 sensor:
   depth: {model: kinect_v1}
 output:
-  gt_cloud_voxel: 0.01
+  gt_cloud_voxel: 0.05      # MAOMaps' GT maps are 5 cm clouds of 90k-500k points
   grid_resolution: 0.05
   grid_height_band: [0.1, 0.8]  # the robot's own height decides what blocks it
 pair:
   iou_min: 0.2
   iou_max: 0.6
   attempts: 40
+  min_length: 4             # m, MAOMaps' trajectories are 4-33 m long
+  max_length: 33
 seed: 100

@@ -118,14 +118,6 @@ struct Run {
   bool shard_only = false;
 };
 
-double PathLength(const std::vector<StampedPose>& poses) {
-  double length = 0.0;
-  for (size_t i = 1; i < poses.size(); ++i) {
-    length += (poses[i].T_world_camera.translation() - poses[i - 1].T_world_camera.translation()).norm();
-  }
-  return length;
-}
-
 void PrepareSequence(Run& run, Sequence& seq, std::vector<StampedPose> poses, const Scene& scene) {
   seq.poses = std::move(poses);
   if (seq.poses.empty()) throw InputError(run.config.path + ": trajectory: no poses");

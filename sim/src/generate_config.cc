@@ -245,13 +245,16 @@ void ParseOutput(const ConfigNode& node, OutputOptions* output) {
 }
 
 void ParsePair(const ConfigNode& node, PairOptions* pair) {
-  node.ExpectKeys({"iou_min", "iou_max", "attempts", "iou_resolution", "ray_stride", "second"});
+  node.ExpectKeys({"iou_min", "iou_max", "attempts", "iou_resolution", "ray_stride", "min_length",
+                   "max_length", "second"});
   pair->enabled = true;
   pair->iou_min = Number(node, "iou_min", pair->iou_min);
   pair->iou_max = Number(node, "iou_max", pair->iou_max);
   pair->attempts = node.Get<int>("attempts", pair->attempts);
   pair->iou_resolution = Positive(node, "iou_resolution", pair->iou_resolution);
   pair->ray_stride = node.Get<int>("ray_stride", pair->ray_stride);
+  pair->min_length = Number(node, "min_length", pair->min_length);
+  pair->max_length = Number(node, "max_length", pair->max_length);
   if (node.Has("second")) pair->second = ParseTrajectoryOptions(node["second"]);
   Validate(node, *pair);
 }
@@ -316,6 +319,9 @@ bool PairOptions::IsValid(std::string* why) const {
   if (attempts < 1) return Fail(why, "attempts: must be >= 1");
   if (!(iou_resolution > 0.0)) return Fail(why, "iou_resolution: must be > 0");
   if (ray_stride < 1) return Fail(why, "ray_stride: must be >= 1");
+  if (!(min_length >= 0.0)) return Fail(why, "min_length: must be >= 0 m");
+  if (!(max_length == 0.0 || max_length > min_length))
+    return Fail(why, "max_length: must be 0 (no limit) or more than min_length");
   return true;
 }
 

@@ -55,6 +55,14 @@ std::vector<uint64_t> EstimateObservedCells(const std::vector<StampedPose>& pose
   return ObservedCells(points, resolution);
 }
 
+double PathLength(const std::vector<StampedPose>& poses) {
+  double length = 0.0;
+  for (size_t i = 1; i < poses.size(); ++i) {
+    length += (poses[i].T_world_camera.translation() - poses[i - 1].T_world_camera.translation()).norm();
+  }
+  return length;
+}
+
 PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& trajectory, const Scene& scene,
                       const CollisionChecker& checker, uint64_t seed) {
   const PairOptions& pair = config.pair;
@@ -108,6 +116,16 @@ PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& tra
       choice.second = Cut(GenerateTrajectory(b, scene, checker, &choice.second_summary), config.max_frames);
     } catch (const InputError& e) {
       last_error = e.what();  // this pair of tours cannot be driven; the next attempt varies them
+      continue;
+    }
+    const auto out_of_range = [&](const std::vector<StampedPose>& poses) {
+      const double length = PathLength(poses);
+      return length < pair.min_length || (pair.max_length > 0.0 && length > pair.max_length);
+    };
+    if (out_of_range(choice.first) || out_of_range(choice.second)) {
+      last_error = "trajectory lengths " + Format(PathLength(choice.first)) + " and " +
+                   Format(PathLength(choice.second)) + " m at attempt " + std::to_string(attempt) +
+                   ", outside pair.min_length/max_length";
       continue;
     }
     estimate(&choice);

@@ -14,6 +14,9 @@ namespace simslam::sim_internal {
 std::vector<uint64_t> EstimateObservedCells(const std::vector<StampedPose>& poses, const CameraModel& camera,
                                             const CollisionChecker& checker, int stride, double resolution);
 
+// Path length of the camera positions, in metres.
+double PathLength(const std::vector<StampedPose>& poses);
+
 struct PairChoice {
   std::vector<StampedPose> first, second;
   TrajectorySummary first_summary, second_summary;
@@ -22,8 +25,9 @@ struct PairChoice {
 };
 
 // Attempt k varies the tours (start room, rooms visited, seeds) from
-// Rng(seed).Fork(k); the first whose estimate lies inside the range (with a
-// small margin for the difference to the rendered clouds) wins. Poses are
+// Rng(seed).Fork(k); the first whose trajectories both lie in the length
+// range and whose estimate lies inside the IoU range (with a small margin
+// for the difference to the rendered clouds) wins. Poses are
 // cut to config.max_frames. InputError when no attempt qualifies.
 PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& trajectory, const Scene& scene,
                       const CollisionChecker& checker, uint64_t seed);

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "generate_fixture.h"
+#include "simslam/core/error.h"
 #include "simslam/core/ply.h"
 #include "simslam/sim/generate.h"
 #include "simslam/sim/ground_truth.h"
@@ -65,6 +66,28 @@ TEST(PairTest, IouLiesInTheRangeForSeveralSeedsAndTheMergedCloudIsTheUnion) {
     EXPECT_TRUE(fs::exists(out + "/gt_grid_merged.yaml"));
     EXPECT_TRUE(fs::exists(out + "/manifest.json"));
   }
+}
+
+// Attempts whose tours are too short or too long are skipped, and a range
+// no tour can meet is a one-line error naming the keys.
+TEST(PairTest, TourLengthsStayInTheConfiguredRange) {
+  constexpr double kMinLength = 3.0, kMaxLength = 9.0;
+  TempDir dir;
+  std::string config = PairConfig();
+  config.replace(config.find("attempts: 40}"), 13, "attempts: 40, min_length: 3, max_length: 9}");
+  const std::string out = dir / "pair";
+  Generate(LoadGenerateConfig(WriteConfig(dir, config), {}), QuietOptions(out));
+  const nlohmann::json json = nlohmann::json::parse(ReadFileBytes(out + "/pair.json"));
+  for (const char* sequence : {"first", "second"}) {
+    EXPECT_GE(json[sequence]["length_m"].get<double>(), kMinLength) << sequence;
+    EXPECT_LE(json[sequence]["length_m"].get<double>(), kMaxLength) << sequence;
+  }
+
+  std::string impossible = PairConfig();
+  impossible.replace(impossible.find("attempts: 40}"), 13, "attempts: 5, max_length: 0.1}");
+  EXPECT_THAT(
+      [&] { Generate(LoadGenerateConfig(WriteConfig(dir, impossible), {}), QuietOptions(dir / "none")); },
+      ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("outside pair.min_length/max_length")));
 }
 
 }  // namespace

@@ -72,6 +72,10 @@ struct PairOptions {
   double iou_resolution =
       0.25;            // m, cells of the observed-area grid the IoU counts (coarse: robust to sampling)
   int ray_stride = 4;  // px between the rays that estimate a candidate's observed area
+  // Tours of both sequences must be this long (m; max 0 = no limit), as
+  // MAOMaps' 4-33 m; attempts outside are skipped.
+  double min_length = 0.0;
+  double max_length = 0.0;
   // The second sequence's trajectory when given; otherwise both are tours
   // varied per attempt (start room, rooms visited, seed).
   std::optional<TrajectoryOptions> second;
