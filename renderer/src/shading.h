@@ -236,15 +236,6 @@ Eigen::Vector3f CosineHemisphere(const Eigen::Vector3f& n, float s, float t);
 
 // Inline definitions of the per-sample hot paths.
 
-inline uint8_t LinearToSrgbByte(float linear) {
-  // The negated comparison also sends NaN to 0.
-  if (!(linear > 0.f)) return 0;
-  if (linear >= 1.f) return 255;
-  const SrgbEncodeTable& table = EncodeTable();
-  const int code = table.cell_code[static_cast<int>(std::sqrt(linear) * kEncodeCells)];
-  return static_cast<uint8_t>(code + (linear >= table.first_linear[code + 1]));
-}
-
 template <int N>
 void LinearToSrgbBytes(const stdx::fixed_size_simd<float, N>& linear, uint8_t* out) {
   using Ints = stdx::fixed_size_simd<int, N>;
@@ -263,11 +254,10 @@ void LinearToSrgbBytes(const stdx::fixed_size_simd<float, N>& linear, uint8_t* o
   }
 }
 
-// floor() for |x| < 2^31, without the libm call or rounding-mode work that
-// std::floor costs without SSE4.1.
-inline float FastFloor(float x) {
-  const float truncated = static_cast<float>(static_cast<int>(x));
-  return truncated > x ? truncated - 1.f : truncated;
+inline uint8_t LinearToSrgbByte(float linear) {
+  uint8_t code;
+  LinearToSrgbBytes(stdx::fixed_size_simd<float, 1>(linear), &code);
+  return code;
 }
 
 template <class T>

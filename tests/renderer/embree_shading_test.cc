@@ -3,6 +3,7 @@
 // and tone curves, and soft shadows from area lights.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -108,15 +109,17 @@ TEST(EmbreeShadingTest, ToneAndSrgbCurvesHitKnownValues) {
     const float x = static_cast<float>(i) / 100000.f;
     ASSERT_EQ(shading::LinearToSrgbByte(x), exact(x)) << x;
   }
-  // The 16-lane encoder agrees with the scalar one, out-of-range values too.
+  // 16 at a time, out-of-range values clamped (NaN to 0).
   std::vector<float> values = {std::nanf(""), -1.f, 0.f, 1.f, 2.f, 1e-30f, 0.99999994f};
   for (int i = 0; i < 100000; ++i) values.push_back(static_cast<float>(i) / 99999.f * 1.2f - 0.1f);
   while (values.size() % 16 != 0) values.push_back(0.5f);
   for (size_t i = 0; i < values.size(); i += 16) {
     uint8_t codes[16];
     shading::LinearToSrgbBytes(shading::Lanes<16>(&values[i], std::experimental::element_aligned), codes);
-    for (int k = 0; k < 16; ++k)
-      ASSERT_EQ(codes[k], shading::LinearToSrgbByte(values[i + k])) << values[i + k];
+    for (int k = 0; k < 16; ++k) {
+      const float x = values[i + k];
+      ASSERT_EQ(codes[k], std::isnan(x) ? 0 : exact(std::clamp(x, 0.f, 1.f))) << x;
+    }
   }
 }
 
