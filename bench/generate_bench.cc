@@ -1,6 +1,8 @@
-// End-to-end `generate` throughput: a 60-frame tour through the default
-// apartment at 640x480 and 320x240, fast preset, every per-frame file written
-// (rgb, depth, range), then the GT cloud, grid and manifest. Counters: frames
+// End-to-end `generate` throughput: a tour through the default apartment at
+// 640x480 and 320x240, fast preset, every per-frame file written (rgb,
+// depth, range), then the GT cloud, grid and manifest; 60 frames, and 600 so
+// that the fixed start-up (scene, upload, tour: about 0.4 s) weighs as in a
+// real sequence. Counters: frames
 // per second of the render -> write pipeline and of the whole run, where the
 // thread time goes (render / sensor / encode+write) and the finalize step, and
 // the dataset's size per frame.
@@ -19,8 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kFrames = 60;
-
 std::string ConfigText(int width, int height) {
   return "scene: {type: procedural, layout: apartment, num_rooms: 4, total_area: 60, seed: 1}\n"
          "trajectory: {type: tour, rate_hz: 30, max_speed: 0.5, camera_height: 1.2}\n"
@@ -33,10 +33,11 @@ std::string ConfigText(int width, int height) {
 void BM_Generate(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0));
   const int height = static_cast<int>(state.range(1));
+  const int frames_wanted = static_cast<int>(state.range(2));
   const fs::path dir = fs::temp_directory_path() / ("simslam_generate_bench_" + std::to_string(::getpid()));
   WriteFileAtomic((dir / "bench.yaml").string(), ConfigText(width, height));
   ConfigOverrides overrides;
-  overrides.max_frames = kFrames;
+  overrides.max_frames = frames_wanted;
   const GenerateConfig config = LoadGenerateConfig((dir / "bench.yaml").string(), overrides);
   GenerateSummary total;
   for (auto _ : state) {
@@ -68,10 +69,17 @@ void BM_Generate(benchmark::State& state) {
   for (const auto& entry : fs::recursive_directory_iterator(dir / "out")) {
     if (entry.is_regular_file()) bytes += entry.file_size();
   }
-  state.counters["kb_per_frame"] = static_cast<double>(bytes) / 1024.0 / kFrames;
+  state.counters["kb_per_frame"] = static_cast<double>(bytes) / 1024.0 / frames_wanted;
   fs::remove_all(dir);
 }
-BENCHMARK(BM_Generate)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_Generate)
+    ->ArgNames({"width", "height", "frames"})
+    ->Args({640, 480, 60})
+    ->Args({320, 240, 60})
+    ->Args({640, 480, 600})
+    ->Args({320, 240, 600})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 
 }  // namespace
 }  // namespace simslam
