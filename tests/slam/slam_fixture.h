@@ -49,7 +49,12 @@ inline std::string GeneratedSequence(const std::string& config_text, int frames)
   namespace fs = std::filesystem;
   const fs::path root = fs::path(SIMSLAM_TEST_DATA_DIR) / "slam";
   fs::create_directories(root);
-  const std::string name = "seq_" + HexDigest(Fnv1a64(config_text.data(), config_text.size()) + frames);
+  // Keyed by the config and by this build of the test binary too: a
+  // renderer change relinks it, and stale images would hide what the change
+  // does to the SLAM.
+  const auto built = fs::last_write_time(fs::read_symlink("/proc/self/exe")).time_since_epoch().count();
+  const std::string name = "seq_" + HexDigest(Fnv1a64(config_text.data(), config_text.size()) + frames +
+                                              static_cast<uint64_t>(built));
   const fs::path dir = root / name;
   const int lock = ::open((root / (name + ".lock")).c_str(), O_CREAT | O_RDWR, 0644);
   ::flock(lock, LOCK_EX);
