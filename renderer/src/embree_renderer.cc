@@ -123,6 +123,7 @@ using Vec3L = shading::Vec3<Lanes>;
 Lanes Load(const float* lanes) { return Lanes(lanes, stdx::element_aligned); }
 void Store(const Lanes& lanes, float* out) { lanes.copy_to(out, stdx::element_aligned); }
 Vec3L Load3(const float* x, const float* y, const float* z) { return {Load(x), Load(y), Load(z)}; }
+const Vec3L kZero3 = {Lanes(0.f), Lanes(0.f), Lanes(0.f)};
 void Store3(const Vec3L& v, float (&out)[3][kPacket]) {
   Store(v.x, out[0]);
   Store(v.y, out[1]);
@@ -480,7 +481,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
   std::optional<Rng> rngs[kPacket];
   uint64_t keys[kPacket] = {};
   alignas(64) float spread[kPacket];
-  Vec3L radiance = {Lanes(0.f), Lanes(0.f), Lanes(0.f)};
+  Vec3L radiance = kZero3;
   // The pixel cone shrinks by the supersampling that averages within the
   // pixel anyway.
   const float spread_scale = 1.f / std::sqrt(static_cast<float>(spp));
@@ -557,8 +558,7 @@ PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hit
   bool hit[kPacket];
   for (int i = 0; i < kPacket; ++i) hit[i] = valid[i] && hits.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
   out.hit = LaneMask(hit, stdx::element_aligned);
-  const Vec3L zero = {Lanes(0.f), Lanes(0.f), Lanes(0.f)};
-  out.p = shading::Select(out.hit, Load3(hits.ray.org_x, hits.ray.org_y, hits.ray.org_z) + t * dir, zero);
+  out.p = shading::Select(out.hit, Load3(hits.ray.org_x, hits.ray.org_y, hits.ray.org_z) + t * dir, kZero3);
   out.wo = Lanes(-1.f) * dir;
   // Pixel-cone footprint on the surface per unit of uv scale, for the mip level.
   alignas(64) float footprint[kPacket];
@@ -639,11 +639,11 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
   const Vec3L& n = sp.normals.n;
   // Shadow and AO rays start off the surface, on the side the camera sees.
   const Vec3L origin = sp.p + Lanes(kShadowRayOffset) * n_geo;
-  alignas(64) float origin_lanes[3][kPacket];
-  Store3(origin, origin_lanes);
-
   alignas(64) int ray_valid[kPacket];
   alignas(64) RTCRay16 shadow;
+  Store(origin.x, shadow.org_x);
+  Store(origin.y, shadow.org_y);
+  Store(origin.z, shadow.org_z);
   for (int i = 0; i < kPacket; ++i) {
     shadow.tnear[i] = 0.f;
     shadow.time[i] = 0.f;
@@ -651,9 +651,6 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
     shadow.id[i] = static_cast<unsigned>(i);
     shadow.flags[i] = 0;
   }
-  std::copy_n(origin_lanes[0], kPacket, shadow.org_x);
-  std::copy_n(origin_lanes[1], kPacket, shadow.org_y);
-  std::copy_n(origin_lanes[2], kPacket, shadow.org_z);
   // Traces the lanes of `mask` and returns those that reached their tfar.
   const auto unoccluded = [&](const LaneMask& mask) {
     for (int i = 0; i < kPacket; ++i) ray_valid[i] = mask[i] ? -1 : 0;
@@ -694,8 +691,8 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
     visibility = open / static_cast<float>(m);
   }
   // Uniform ambient radiance A over the hemisphere reflects albedo * A.
-  *radiance = *radiance + shading::Select(sp.hit, sp.emission + (ambient_ * visibility) * sp.surface.albedo,
-                                          Vec3L{Lanes(0.f), Lanes(0.f), Lanes(0.f)});
+  *radiance =
+      *radiance + shading::Select(sp.hit, sp.emission + (ambient_ * visibility) * sp.surface.albedo, kZero3);
 
   // Direct light, one packet per light sample, for the lights the visibility
   // grid lets through at each lane's point: lights the shadow atlas knows to
@@ -710,8 +707,7 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
   for (int i = 0; i < kPacket; ++i) {
     light_masks[i] = lit_bits[i] = dark_bits[i] = 0;
     if (!sp.hit[i]) continue;
-    light_masks[i] =
-        use_grid ? light_grid_.Mask({origin_lanes[0][i], origin_lanes[1][i], origin_lanes[2][i]}) : ~0ull;
+    light_masks[i] = use_grid ? light_grid_.Mask({shadow.org_x[i], shadow.org_y[i], shadow.org_z[i]}) : ~0ull;
     if (!shadow_atlas_.empty()) {
       const ShadowAtlas::Visibility v =
           shadow_atlas_.At(hits.hit.geomID[i], hits.hit.primID[i], hits.hit.u[i], hits.hit.v[i]);
@@ -762,7 +758,7 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
         Store(tfar, shadow.tfar);
         adds = adds || unoccluded(traced);
       }
-      *radiance = *radiance + shading::Select(adds, reflected, Vec3L{Lanes(0.f), Lanes(0.f), Lanes(0.f)});
+      *radiance = *radiance + shading::Select(adds, reflected, kZero3);
     }
   }
 }
