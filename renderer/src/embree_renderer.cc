@@ -1,6 +1,6 @@
 // The Embree ray-tracing backend. The scene is uploaded once (one triangle
 // geometry per mesh, geomID = mesh index, one BVH); each Render traces
-// 16-ray packets over 4x4 pixel blocks of tiles that run in parallel.
+// 16-ray packets over 4x4 pixel blocks of full-width bands that run in parallel.
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
 #include <tbb/blocked_range.h>
@@ -8,11 +8,14 @@
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "backends.h"
@@ -57,9 +60,16 @@ class ScopedFlushDenormals {
 float Uniform01(Rng& rng) { return static_cast<float>(rng.NextU64() >> 40) * 0x1.0p-24f; }
 
 // Per-pixel generator: the pixel's numbers depend on (seed, pixel) only, so
-// tiles can run in any order on any number of threads.
+// bands can run in any order on any number of threads.
 Rng PixelRng(uint64_t seed, uint64_t pixel_index) {
   return Rng(seed * 0x9E3779B97F4A7C15ull ^ (pixel_index + 1) * 0xD1B54A32D192ED03ull);
+}
+
+// The generators of a packet's pixels.
+template <size_t... kLane>
+std::array<Rng, sizeof...(kLane)> LaneRngs(uint64_t seed, const uint64_t* pixels,
+                                           std::index_sequence<kLane...>) {
+  return {PixelRng(seed, pixels[kLane])...};
 }
 
 // Which of `total` strata sample j of camera sample s uses, when each camera
@@ -86,7 +96,7 @@ struct MeshShading {
   std::vector<Eigen::Vector3f> normals;  // per vertex, empty = flat shading
   std::vector<Eigen::Vector2f> uvs;      // per vertex, empty = no texture lookup
   std::vector<Eigen::Vector3f> colors;   // per vertex, linear, empty = white
-  std::vector<float> uv_per_metre;       // per triangle sqrt(uv area / world area)
+  std::vector<float> texels_per_metre;   // per triangle: texels of the material's texture per metre
   int material = 0;
   uint16_t instance_id = 0;
   uint16_t semantic = 0;
@@ -98,16 +108,24 @@ struct MaterialShading {
   Eigen::Vector3f emission;
 };
 
-// Per-render constants shared by all tiles.
+// The camera's rays of one 4x4 pixel block, lane by lane as the packets use
+// them, so a packet's set-up reads 320 consecutive bytes. Lanes outside the
+// image look along +z with no spread.
+struct BlockRays {
+  float direction[3][kPacket];  // unit, camera frame
+  float spread[kPacket];        // the pixel-cone angle (radians): the angle to the neighbouring pixel's ray
+  float z_over_range[kPacket];
+};
+
+// Per-render constants shared by all bands.
 struct FrameContext {
   const RayTable* rays = nullptr;
-  const float* pixel_spread = nullptr;  // per pixel, row-major
   Eigen::Matrix3f R_world_camera;
   Eigen::Vector3f p_world_camera;
   Frame* frame = nullptr;
 };
 
-struct TileStats {
+struct BandStats {
   uint64_t rays = 0;
   uint64_t hits = 0;
   uint64_t back_face_hits = 0;
@@ -124,11 +142,49 @@ Lanes Load(const float* lanes) { return Lanes(lanes, stdx::element_aligned); }
 void Store(const Lanes& lanes, float* out) { lanes.copy_to(out, stdx::element_aligned); }
 Vec3L Load3(const float* x, const float* y, const float* z) { return {Load(x), Load(y), Load(z)}; }
 const Vec3L kZero3 = {Lanes(0.f), Lanes(0.f), Lanes(0.f)};
+Vec3L Rotate(const Eigen::Matrix3f& R, const Vec3L& v) {
+  const auto row = [&](int r) { return Lanes(R(r, 0)) * v.x + Lanes(R(r, 1)) * v.y + Lanes(R(r, 2)) * v.z; };
+  return {row(0), row(1), row(2)};
+}
 void Store3(const Vec3L& v, float (&out)[3][kPacket]) {
   Store(v.x, out[0]);
   Store(v.y, out[1]);
   Store(v.z, out[2]);
 }
+
+// Writes a packet's lanes into the pixels of its block, a row of the block at
+// a time; `columns` x `rows` of the block lie inside the image.
+struct BlockWriter {
+  int bx, by, columns, rows;
+
+  // value(k, i) is channel k of lane i, for images of kChannels interleaved
+  // channels.
+  template <int kChannels, typename T, typename Value>
+  void Write(const Value& value, Image<T>* image) const {
+    for (int r = 0; r < rows; ++r) {
+      T* row = &image->at(bx, by + r);
+      for (int c = 0; c < columns; ++c) {
+        for (int k = 0; k < kChannels; ++k) row[c * kChannels + k] = value(k, r * kBlock + c);
+      }
+    }
+  }
+  void Write(const uint16_t (&lanes)[kPacket], ImageU16* image) const {
+    Write<1>([&](int, int i) { return lanes[i]; }, image);
+  }
+  void Write(const uint8_t (&lanes)[3][kPacket], ImageRgb8* image) const {
+    Write<3>([&](int k, int i) { return lanes[k][i]; }, image);
+  }
+  void Write(const Lanes& lanes, ImageF32* image) const {
+    alignas(64) float values[kPacket];
+    Store(lanes, values);
+    Write<1>([&](int, int i) { return values[i]; }, image);
+  }
+  void Write(const Vec3L& lanes, ImageF32* image) const {
+    alignas(64) float values[3][kPacket];
+    Store3(lanes, values);
+    Write<3>([&](int k, int i) { return values[k][i]; }, image);
+  }
+};
 
 // The normals of a packet's camera-ray hits.
 struct PacketNormals {
@@ -154,7 +210,8 @@ struct PacketSurface {
 // division were a fifth of a GT-only frame); only meshes with smooth vertex
 // normals then interpolate theirs lane by lane. Lanes that missed get
 // garbage and must not be read.
-PacketNormals FacingNormals(const std::vector<MeshShading>& meshes, const RTCRayHit16& hits) {
+[[gnu::flatten]] PacketNormals FacingNormals(const std::vector<MeshShading>& meshes,
+                                             const RTCRayHit16& hits) {
   const Vec3L g = Load3(hits.hit.Ng_x, hits.hit.Ng_y, hits.hit.Ng_z);
   const Vec3L d = Load3(hits.ray.dir_x, hits.ray.dir_y, hits.ray.dir_z);
   const Lanes length = stdx::sqrt(shading::Dot(g, g));
@@ -198,14 +255,14 @@ class EmbreeRenderer final : public Renderer {
   std::string name() const override { return "embree"; }
 
  private:
-  void RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end, TileStats* stats) const;
+  void RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end, BandStats* stats) const;
   // Shades camera sample `sample` of a packet and adds each lane's radiance
   // to `radiance`; `spread` is each lane's pixel-cone angle in radians,
   // `keys` each pixel's stratum key; `normals`, when not null, the normals
   // already computed for these hits (the centre rays' ground truth).
   void ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
-                   const uint64_t* keys, const PacketNormals* normals, std::optional<Rng>* rngs,
-                   Vec3L* radiance, TileStats* stats) const;
+                   const uint64_t* keys, const PacketNormals* normals, Rng* rngs, Vec3L* radiance,
+                   BandStats* stats) const;
   PacketSurface SurfaceAt(const int* valid, const RTCRayHit16& hits, const float* spread,
                           const PacketNormals& normals) const;
   void Intersect(const int* valid, RTCRayHit16* packet, bool coherent) const;
@@ -226,11 +283,12 @@ class EmbreeRenderer final : public Renderer {
   bool needs_random_ = false;
 
   // The ray table of the last camera: building one unprojects every pixel,
-  // so consecutive frames of one camera share it. With it, each pixel's cone
-  // angle: the angle to the neighbouring pixel's ray.
+  // so consecutive frames of one camera share it; and the same rays block by
+  // block, row-major over the blocks.
   std::optional<CameraModel> table_camera_;
   RayTable rays_;
-  std::vector<float> pixel_spread_;
+  std::vector<BlockRays> block_rays_;
+  int blocks_x_ = 0;
 };
 
 EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
@@ -272,20 +330,22 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
     }
     std::vector<Eigen::Vector3f> face_normals;  // unit, right-handed in (v0, v1, v2) order
     face_normals.reserve(mesh.triangles.size());
-    out.uv_per_metre.reserve(mesh.triangles.size());
+    const int texture = materials_[mesh.material].texture;
+    const float texels_per_uv = texture >= 0 ? textures_[texture].texels_per_uv() : 0.f;
+    out.texels_per_metre.reserve(mesh.triangles.size());
     for (const Eigen::Vector3i& tri : mesh.triangles) {
       const Eigen::Vector3f& a = mesh.positions[tri[0]];
       const Eigen::Vector3f cross = (mesh.positions[tri[1]] - a).cross(mesh.positions[tri[2]] - a);
       const float double_area = cross.norm();
       face_normals.push_back(double_area > 0.f ? Eigen::Vector3f(cross / double_area)
                                                : Eigen::Vector3f::UnitZ());
-      float scale = 0.f;
+      float uv_per_metre = 0.f;  // sqrt(uv area / world area)
       if (!mesh.uvs.empty() && double_area > 0.f) {
         const Eigen::Vector2f e1 = mesh.uvs[tri[1]] - mesh.uvs[tri[0]],
                               e2 = mesh.uvs[tri[2]] - mesh.uvs[tri[0]];
-        scale = std::sqrt(std::abs(e1.x() * e2.y() - e1.y() * e2.x()) / double_area);
+        uv_per_metre = std::sqrt(std::abs(e1.x() * e2.y() - e1.y() * e2.x()) / double_area);
       }
-      out.uv_per_metre.push_back(scale);
+      out.texels_per_metre.push_back(uv_per_metre * texels_per_uv);
     }
     // Vertex normals that only repeat the face normals (boxes, walls) are
     // dropped, so those hits skip the interpolation and its memory reads.
@@ -355,11 +415,18 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   if (!table_camera_ || !SameCamera(*table_camera_, camera)) {
     rays_ = RayTable::Build(camera);
     table_camera_ = camera;
-    pixel_spread_.resize(static_cast<size_t>(camera.width) * camera.height);
+    blocks_x_ = (camera.width + kBlock - 1) / kBlock;
+    BlockRays outside = {};
+    std::fill_n(outside.direction[2], kPacket, 1.f);
+    block_rays_.assign(static_cast<size_t>(blocks_x_) * ((camera.height + kBlock - 1) / kBlock), outside);
     for (int y = 0; y < camera.height; ++y) {
       for (int x = 0; x < camera.width; ++x) {
+        BlockRays& block = block_rays_[static_cast<size_t>(y / kBlock) * blocks_x_ + x / kBlock];
+        const int lane = y % kBlock * kBlock + x % kBlock;
         const int xn = x + 1 < camera.width ? x + 1 : std::max(x - 1, 0);
-        pixel_spread_[static_cast<size_t>(y) * camera.width + x] = (rays_.at(xn, y) - rays_.at(x, y)).norm();
+        for (int k = 0; k < 3; ++k) block.direction[k][lane] = rays_.at(x, y)[k];
+        block.spread[lane] = (rays_.at(xn, y) - rays_.at(x, y)).norm();
+        block.z_over_range[lane] = rays_.z_over_range[static_cast<size_t>(y) * camera.width + x];
       }
     }
   }
@@ -383,22 +450,23 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
 
   FrameContext fc;
   fc.rays = &rays_;
-  fc.pixel_spread = pixel_spread_.data();
   fc.R_world_camera = T_world_camera.rotation().cast<float>();
   fc.p_world_camera = T_world_camera.translation().cast<float>();
   fc.frame = &frame;
 
-  const int tile = options_.tile_size;
-  const int tiles_x = (width + tile - 1) / tile, tiles_y = (height + tile - 1) / tile;
+  // Full-width bands of whole blocks: each task then writes every image
+  // row left to right, which the hardware prefetcher follows (16x16 tiles
+  // had cost 8% more).
+  const int band = (options_.band_rows + kBlock - 1) / kBlock * kBlock;
+  const int bands = (height + band - 1) / band;
   std::atomic<uint64_t> rays{0}, hits{0}, back_face_hits{0};
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
     ScopedFlushDenormals flush_denormals;
-    TileStats stats;
-    for (int t = range.begin(); t < range.end(); ++t) {
-      const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
-      const int x1 = std::min(x0 + tile, width), y1 = std::min(y0 + tile, height);
+    BandStats stats;
+    for (int b = range.begin(); b < range.end(); ++b) {
+      const int y0 = b * band, y1 = std::min(y0 + band, height);
       for (int by = y0; by < y1; by += kBlock) {
-        for (int bx = x0; bx < x1; bx += kBlock) RenderBlock(fc, bx, by, x1, y1, &stats);
+        for (int bx = 0; bx < width; bx += kBlock) RenderBlock(fc, bx, by, width, y1, &stats);
       }
     }
     rays += stats.rays;
@@ -409,14 +477,15 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   frame.back_face_fraction = hits > 0 ? static_cast<float>(static_cast<double>(back_face_hits) / hits) : 0.f;
 }
 
-void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end,
-                                 TileStats* stats) const {
+[[gnu::flatten]] void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_end,
+                                                  int y_end, BandStats* stats) const {
   const RayTable& table = *fc.rays;
   Frame& frame = *fc.frame;
+  const BlockRays& block = block_rays_[static_cast<size_t>(by / kBlock) * blocks_x_ + bx / kBlock];
+  const int columns = std::min(kBlock, x_end - bx), rows = std::min(kBlock, y_end - by);
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 primary;
   int lane_x[kPacket], lane_y[kPacket];
-  int valid_count = 0;
   // Field by field rather than SetRay lane by lane: the loops over the
   // fields that are equal in every lane compile to a few vector stores.
   for (int i = 0; i < kPacket; ++i) {
@@ -429,71 +498,60 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
     primary.ray.mask[i] = kMaskCamera | kMaskOccluder;
     primary.ray.id[i] = static_cast<unsigned>(i);
     primary.ray.flags[i] = 0;
-  }
-  for (int i = 0; i < kPacket; ++i) {
     lane_x[i] = bx + i % kBlock;
     lane_y[i] = by + i / kBlock;
-    const bool inside = lane_x[i] < x_end && lane_y[i] < y_end;
-    valid[i] = inside ? -1 : 0;
-    valid_count += inside;
-    const Eigen::Vector3f d_world = inside
-                                        ? Eigen::Vector3f(fc.R_world_camera * table.at(lane_x[i], lane_y[i]))
-                                        : Eigen::Vector3f::UnitZ();
-    primary.ray.dir_x[i] = d_world.x();
-    primary.ray.dir_y[i] = d_world.y();
-    primary.ray.dir_z[i] = d_world.z();
+    valid[i] = i % kBlock < columns && i / kBlock < rows ? -1 : 0;
   }
+  const Vec3L d_world =
+      Rotate(fc.R_world_camera, Load3(block.direction[0], block.direction[1], block.direction[2]));
+  Store(d_world.x, primary.ray.dir_x);
+  Store(d_world.y, primary.ray.dir_y);
+  Store(d_world.z, primary.ray.dir_z);
   Intersect(valid, &primary, true);
-  stats->rays += valid_count;
+  const int valid_count = rows * columns;
+  stats->rays += static_cast<uint64_t>(valid_count);
 
   // Ground truth from the centre rays; misses are written as 0 because the
   // images may be reused from the previous frame.
   const PacketNormals normals = FacingNormals(meshes_, primary);
-  alignas(64) float normal_lanes[3][kPacket];
-  Store3(normals.n, normal_lanes);
+  bool hit_lanes[kPacket];
+  uint16_t instance[kPacket], semantic[kPacket];
   for (int i = 0; i < kPacket; ++i) {
-    if (!valid[i]) continue;
-    const size_t pixel = static_cast<size_t>(lane_y[i]) * table.width + lane_x[i];
-    float* normal = &frame.normal.data[3 * pixel];
-    if (primary.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
-      frame.range.data[pixel] = 0.f;
-      frame.depth_z.data[pixel] = 0.f;
-      normal[0] = normal[1] = normal[2] = 0.f;
-      frame.instance.data[pixel] = 0;
-      frame.semantic.data[pixel] = 0;
-      continue;
-    }
-    const MeshShading& mesh = meshes_[primary.hit.geomID[i]];
-    const float t = primary.ray.tfar[i];
-    frame.range.data[pixel] = t;
-    frame.depth_z.data[pixel] = t * table.z_over_range[pixel];
-    for (int k = 0; k < 3; ++k) normal[k] = normal_lanes[k][i];
-    frame.instance.data[pixel] = mesh.instance_id;
-    frame.semantic.data[pixel] = mesh.semantic;
-    ++stats->hits;
-    stats->back_face_hits += normals.back_face[i];
+    hit_lanes[i] = valid[i] && primary.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    const MeshShading* mesh = hit_lanes[i] ? &meshes_[primary.hit.geomID[i]] : nullptr;
+    instance[i] = mesh ? mesh->instance_id : 0;
+    semantic[i] = mesh ? mesh->semantic : 0;
   }
+  const LaneMask hit(hit_lanes, stdx::element_aligned);
+  stats->hits += static_cast<uint64_t>(stdx::popcount(hit));
+  stats->back_face_hits += static_cast<uint64_t>(stdx::popcount(hit && normals.back_face));
+  const Lanes range = shading::Select(hit, Load(primary.ray.tfar), Lanes(0.f));
+  BlockWriter writer{bx, by, columns, rows};
+  writer.Write(range, &frame.range);
+  writer.Write(range * Load(block.z_over_range), &frame.depth_z);
+  writer.Write(shading::Select(hit, normals.n, kZero3), &frame.normal);
+  writer.Write(instance, &frame.instance);
+  writer.Write(semantic, &frame.semantic);
   if (options_.gt_only) return;
 
   // RGB: spp stratified jittered samples per pixel; with one sample it is the
   // centre ray, so the ground-truth hits are shaded as they are.
   const int spp = options_.samples_per_pixel;
-  std::optional<Rng> rngs[kPacket];
-  uint64_t keys[kPacket] = {};
+  uint64_t pixels[kPacket], keys[kPacket] = {};
   alignas(64) float spread[kPacket];
   Vec3L radiance = kZero3;
   // The pixel cone shrinks by the supersampling that averages within the
   // pixel anyway.
   const float spread_scale = 1.f / std::sqrt(static_cast<float>(spp));
-  for (int i = 0; i < kPacket; ++i) {
-    spread[i] = 0.f;
-    if (!valid[i]) continue;
-    const uint64_t pixel = static_cast<uint64_t>(lane_y[i]) * table.width + lane_x[i];
-    spread[i] = fc.pixel_spread[pixel] * spread_scale;
-    if (!needs_random_) continue;
-    rngs[i].emplace(PixelRng(options_.seed, pixel));
-    keys[i] = rngs[i]->NextU64();
+  Store(Load(block.spread) * spread_scale, spread);
+  for (int i = 0; i < kPacket; ++i) pixels[i] = static_cast<uint64_t>(lane_y[i]) * table.width + lane_x[i];
+  // Lanes outside the image get generators too but never draw from them.
+  std::optional<std::array<Rng, kPacket>> lane_rngs;
+  if (needs_random_) {
+    lane_rngs.emplace(LaneRngs(options_.seed, pixels, std::make_index_sequence<kPacket>()));
+    for (int i = 0; i < kPacket; ++i) keys[i] = valid[i] ? (*lane_rngs)[i].NextU64() : 0;
   }
+  Rng* rngs = lane_rngs ? lane_rngs->data() : nullptr;
   if (spp == 1) {
     ShadePacket(valid, primary, 0, spread, keys, &normals, rngs, &radiance, stats);
   } else {
@@ -503,7 +561,7 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
         Eigen::Vector3f d_world = Eigen::Vector3f::UnitZ();
         if (valid[i]) {
           const int x = lane_x[i], y = lane_y[i];
-          const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
+          const float ju = Uniform01(rngs[i]), jv = Uniform01(rngs[i]);
           const Eigen::Vector2f offset =
               shading::StratifiedPoint(s, spp, ju, jv) - Eigen::Vector2f(0.5f, 0.5f);
           // Sub-pixel rays from the table's local derivatives, so distortion
@@ -532,25 +590,17 @@ void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_e
                             ? Vec3L{shading::FilmicToneCurve(linear.x), shading::FilmicToneCurve(linear.y),
                                     shading::FilmicToneCurve(linear.z)}
                             : linear;
-  alignas(64) float linear_lanes[3][kPacket];
-  uint8_t codes[3][kPacket];
-  Store3(linear, linear_lanes);
+  alignas(64) uint8_t codes[3][kPacket];
   shading::LinearToSrgbBytes(display.x, codes[0]);
   shading::LinearToSrgbBytes(display.y, codes[1]);
   shading::LinearToSrgbBytes(display.z, codes[2]);
-  for (int i = 0; i < kPacket; ++i) {
-    if (!valid[i]) continue;
-    float* out_linear = &frame.rgb_linear.at(lane_x[i], lane_y[i], 0);
-    uint8_t* out = &frame.rgb.at(lane_x[i], lane_y[i], 0);
-    for (int k = 0; k < 3; ++k) {
-      out_linear[k] = linear_lanes[k][i];
-      out[k] = codes[k][i];
-    }
-  }
+  writer.Write(linear, &frame.rgb_linear);
+  writer.Write(codes, &frame.rgb);
 }
 
-PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hits, const float* spread,
-                                        const PacketNormals& normals) const {
+[[gnu::flatten]] PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hits,
+                                                         const float* spread,
+                                                         const PacketNormals& normals) const {
   PacketSurface out;
   out.normals = normals;
   const Vec3L dir = Load3(hits.ray.dir_x, hits.ray.dir_y, hits.ray.dir_z);
@@ -564,75 +614,107 @@ PacketSurface EmbreeRenderer::SurfaceAt(const int* valid, const RTCRayHit16& hit
   alignas(64) float footprint[kPacket];
   Store(t * Load(spread) / shading::Max(shading::Dot(normals.n_geo, out.wo), Lanes(kMinFootprintCos)),
         footprint);
-  alignas(64) float albedo[3][kPacket], emission[3][kPacket], alpha[kPacket], f0[kPacket];
-  // Texture lookups are gathered per texture and made for all its lanes at
-  // once: lane i reads texture texture_of[i] (-1 = none) at (tu, tv) with
-  // mip level log2(texels).
-  int texture_of[kPacket];
-  alignas(64) float tu[kPacket], tv[kPacket], texels[kPacket];
-  for (int i = 0; i < kPacket; ++i) {
-    texture_of[i] = -1;
-    tu[i] = tv[i] = 0.f;
-    texels[i] = 1.f;
-    if (!hit[i]) {
-      for (int k = 0; k < 3; ++k) albedo[k][i] = emission[k][i] = 0.f;
-      alpha[i] = 1.f;
-      f0[i] = 0.f;
-      continue;
-    }
+  int first = 0;
+  while (first < kPacket && !hit[first]) ++first;
+  if (first == kPacket) {
+    out.surface = {kZero3, Lanes(1.f), Lanes(0.f)};
+    out.emission = kZero3;
+    return out;
+  }
+  // The hit triangles' corner attributes and materials, lane by lane; when
+  // all hit lanes lie on one triangle (most packets: walls, floors, table
+  // tops), they are read once, for the first, and broadcast.
+  bool uniform = true;
+  for (int i = first + 1; i < kPacket; ++i) {
+    uniform &= !hit[i] ||
+               (hits.hit.geomID[i] == hits.hit.geomID[first] && hits.hit.primID[i] == hits.hit.primID[first]);
+  }
+  alignas(64) float corner_colour[3][3][kPacket] = {}, corner_uv[3][2][kPacket] = {},
+                    texel_scale[kPacket] = {};
+  alignas(64) float base[3][kPacket] = {}, emission[3][kPacket] = {}, alpha[kPacket] = {}, f0[kPacket] = {};
+  bool coloured[kPacket] = {};
+  int texture_of[kPacket];  // -1 = no texture lookup
+  std::fill_n(texture_of, kPacket, -1);
+  const auto fetch = [&](int i) {
     const MeshShading& mesh = meshes_[hits.hit.geomID[i]];
     const MaterialShading& material = materials_[mesh.material];
     const unsigned prim = hits.hit.primID[i];
-    const float u = hits.hit.u[i], v = hits.hit.v[i];
     const Eigen::Vector3i& tri = mesh.triangles[prim];
-    const float w = 1.f - u - v;
-    // Vertex colours replace the material colour; the texture multiplies either.
-    const Eigen::Vector3f colour =
-        mesh.colors.empty()
-            ? material.surface.albedo
-            : Eigen::Vector3f(w * mesh.colors[tri[0]] + u * mesh.colors[tri[1]] + v * mesh.colors[tri[2]]);
+    coloured[i] = !mesh.colors.empty();
+    for (int c = 0; c < 3 && coloured[i]; ++c) {
+      for (int k = 0; k < 3; ++k) corner_colour[c][k][i] = mesh.colors[tri[c]][k];
+    }
     if (material.texture >= 0 && !mesh.uvs.empty()) {
-      const Eigen::Vector2f uv = w * mesh.uvs[tri[0]] + u * mesh.uvs[tri[1]] + v * mesh.uvs[tri[2]];
       texture_of[i] = material.texture;
-      tu[i] = uv.x();
-      tv[i] = uv.y();
-      texels[i] = footprint[i] * mesh.uv_per_metre[prim] * textures_[material.texture].texels_per_uv();
+      texel_scale[i] = mesh.texels_per_metre[prim];
+      for (int c = 0; c < 3; ++c) {
+        for (int k = 0; k < 2; ++k) corner_uv[c][k][i] = mesh.uvs[tri[c]][k];
+      }
     }
     for (int k = 0; k < 3; ++k) {
-      albedo[k][i] = colour[k];
+      base[k][i] = material.surface.albedo[k];
       emission[k][i] = material.emission[k];
     }
     alpha[i] = material.surface.alpha;
     f0[i] = material.surface.f0;
-  }
-  bool pending[kPacket];
-  for (int i = 0; i < kPacket; ++i) pending[i] = texture_of[i] >= 0;
-  for (int first = 0; first < kPacket; ++first) {
-    if (!pending[first]) continue;
-    const int texture = texture_of[first];
-    bool active[kPacket];
-    alignas(64) float lod[kPacket];
-    for (int i = 0; i < kPacket; ++i) {
-      active[i] = pending[i] && texture_of[i] == texture;
-      pending[i] &= !active[i];
-      lod[i] = active[i] ? std::log2(std::max(texels[i], 1e-8f)) : 0.f;
-    }
-    const Vec3L texel = textures_[texture].Sample(Load(tu), Load(tv), Load(lod), active);
-    alignas(64) float texel_lanes[3][kPacket];
-    Store3(texel, texel_lanes);
-    for (int i = 0; i < kPacket; ++i) {
-      if (!active[i]) continue;
-      for (int k = 0; k < 3; ++k) albedo[k][i] *= texel_lanes[k][i];
+  };
+  if (uniform) {
+    fetch(first);
+  } else {
+    for (int i = first; i < kPacket; ++i) {
+      if (hit[i]) fetch(i);
     }
   }
-  out.surface = {Load3(albedo[0], albedo[1], albedo[2]), Load(alpha), Load(f0)};
-  out.emission = Load3(emission[0], emission[1], emission[2]);
+  const auto lanes = [&](const float* values) { return uniform ? Lanes(values[first]) : Load(values); };
+  const auto lanes3 = [&](const float(&values)[3][kPacket]) {
+    return Vec3L{lanes(values[0]), lanes(values[1]), lanes(values[2])};
+  };
+  const auto lane_mask = [&](const bool* values) {
+    return uniform ? LaneMask(values[first]) && out.hit : LaneMask(values, stdx::element_aligned);
+  };
+  const Lanes u = Load(hits.hit.u), v = Load(hits.hit.v), w = 1.f - u - v;
+  // Vertex colours replace the material colour; the texture multiplies either.
+  Vec3L albedo = lanes3(base);
+  if (!uniform || coloured[first]) {
+    const Vec3L colour =
+        w * lanes3(corner_colour[0]) + u * lanes3(corner_colour[1]) + v * lanes3(corner_colour[2]);
+    albedo = shading::Select(lane_mask(coloured), colour, albedo);
+  }
+  if (!uniform || texture_of[first] >= 0) {
+    const auto interpolate_uv = [&](int k) {
+      return w * lanes(corner_uv[0][k]) + u * lanes(corner_uv[1][k]) + v * lanes(corner_uv[2][k]);
+    };
+    const Lanes tu = interpolate_uv(0), tv = interpolate_uv(1);
+    // Mip level log2(texels under the pixel footprint).
+    alignas(64) float texels[kPacket], lod[kPacket];
+    Store(Load(footprint) * lanes(texel_scale), texels);
+    for (int i = 0; i < kPacket; ++i) lod[i] = std::log2(std::max(texels[i], 1e-8f));
+    // Lanes on one texture are looked up together.
+    bool pending[kPacket];
+    for (int i = 0; i < kPacket; ++i)
+      pending[i] = hit[i] && (uniform ? texture_of[first] : texture_of[i]) >= 0;
+    for (int lead = first; lead < kPacket; ++lead) {
+      if (!pending[lead]) continue;
+      const int texture = uniform ? texture_of[first] : texture_of[lead];
+      bool active[kPacket];
+      for (int i = 0; i < kPacket; ++i) {
+        active[i] = pending[i] && (uniform || texture_of[i] == texture);
+        pending[i] &= !active[i];
+      }
+      const Vec3L texel = textures_[texture].Sample(tu, tv, Load(lod), active);
+      albedo = shading::Select(LaneMask(active, stdx::element_aligned), albedo * texel, albedo);
+    }
+  }
+  out.surface = {shading::Select(out.hit, albedo, kZero3), shading::Select(out.hit, lanes(alpha), Lanes(1.f)),
+                 shading::Select(out.hit, lanes(f0), Lanes(0.f))};
+  out.emission = shading::Select(out.hit, lanes3(emission), kZero3);
   return out;
 }
 
-void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int sample, const float* spread,
-                                 const uint64_t* keys, const PacketNormals* normals, std::optional<Rng>* rngs,
-                                 Vec3L* radiance, TileStats* stats) const {
+[[gnu::flatten]] void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int sample,
+                                                  const float* spread, const uint64_t* keys,
+                                                  const PacketNormals* normals, Rng* rngs, Vec3L* radiance,
+                                                  BandStats* stats) const {
   const PacketSurface sp = SurfaceAt(valid, hits, spread, normals ? *normals : FacingNormals(meshes_, hits));
   if (stdx::none_of(sp.hit)) return;
   const Vec3L& n_geo = sp.normals.n_geo;
@@ -675,7 +757,7 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
       for (int i = 0; i < kPacket; ++i) {
         Eigen::Vector3f dir = Eigen::Vector3f::UnitZ();
         if (sp.hit[i]) {
-          const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
+          const float ju = Uniform01(rngs[i]), jv = Uniform01(rngs[i]);
           const Eigen::Vector2f st =
               shading::StratifiedPoint(Stratum(keys[i], stream, sample, m, total, j), total, ju, jv);
           dir =
@@ -735,7 +817,7 @@ void EmbreeRenderer::ShadePacket(const int* valid, const RTCRayHit16& hits, int 
       for (int i = 0; i < kPacket; ++i) {
         s[i] = t[i] = 0.5f;
         if (!soft || !((light_masks[i] >> l) & 1)) continue;
-        const float ju = Uniform01(*rngs[i]), jv = Uniform01(*rngs[i]);
+        const float ju = Uniform01(rngs[i]), jv = Uniform01(rngs[i]);
         const Eigen::Vector2f st =
             shading::StratifiedPoint(Stratum(keys[i], l, sample, m, total, j), total, ju, jv);
         s[i] = st.x();

@@ -30,7 +30,7 @@
 //   equal-depth test, so each visible fragment is shaded once whatever the
 //   overdraw. samples_per_pixel > 1 renders RGB with that many MSAA samples
 //   (capped by GL_MAX_SAMPLES) in a pass of its own; area_light_samples,
-//   ao_*, tile_size and seed do not apply (the output is deterministic), and
+//   ao_*, band_rows and seed do not apply (the output is deterministic), and
 //   Frame::rays_traced stays 0. gt_only skips the lighting.
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>

@@ -12,7 +12,7 @@ namespace {
 // Upper bounds that catch typos (a sample count of 4000 instead of 4) before
 // a render silently takes hours.
 constexpr int kMaxSamples = 1024;
-constexpr int kMaxTileSize = 4096;
+constexpr int kMaxBandRows = 4096;
 constexpr float kMaxShadowPatchSize = 1.f;  // m, the bound IsValid names
 
 bool Fail(std::string* why, const std::string& message) {
@@ -57,8 +57,8 @@ bool RenderOptions::IsValid(std::string* why) const {
   if (!(shadow_patch_size >= 0.f && shadow_patch_size <= kMaxShadowPatchSize)) {
     return Fail(why, "shadow_patch_size: must be in [0, 1] m (0 = a shadow ray for every light sample)");
   }
-  if (tile_size < 1 || tile_size > kMaxTileSize) {
-    return Fail(why, "tile_size: must be in [1, " + std::to_string(kMaxTileSize) + "]");
+  if (band_rows < 1 || band_rows > kMaxBandRows) {
+    return Fail(why, "band_rows: must be in [1, " + std::to_string(kMaxBandRows) + "]");
   }
   return true;
 }

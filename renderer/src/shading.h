@@ -331,9 +331,9 @@ template <class T>
 }
 
 template <int N>
-MipTexture::Taps<N> MipTexture::LevelTaps(const Lanes<N>& u, const Lanes<N>& v,
-                                          const stdx::fixed_size_simd<int, N>& level,
-                                          const Lanes<N>& scale) const {
+[[gnu::flatten]] MipTexture::Taps<N> MipTexture::LevelTaps(const Lanes<N>& u, const Lanes<N>& v,
+                                                           const stdx::fixed_size_simd<int, N>& level,
+                                                           const Lanes<N>& scale) const {
   using F = Lanes<N>;
   using I = stdx::fixed_size_simd<int, N>;
   alignas(64) int level_lanes[N], width_lanes[N], height_lanes[N], offset_lanes[N];
@@ -374,8 +374,8 @@ MipTexture::Taps<N> MipTexture::LevelTaps(const Lanes<N>& u, const Lanes<N>& v,
 }
 
 template <int N>
-Vec3<Lanes<N>> MipTexture::Sample(const Lanes<N>& u, const Lanes<N>& v, const Lanes<N>& lod,
-                                  const bool* active) const {
+[[gnu::flatten]] Vec3<Lanes<N>> MipTexture::Sample(const Lanes<N>& u, const Lanes<N>& v, const Lanes<N>& lod,
+                                                   const bool* active) const {
   using F = Lanes<N>;
   using I = stdx::fixed_size_simd<int, N>;
   const auto finite = stdx::isfinite(u) && stdx::isfinite(v);

@@ -95,7 +95,7 @@ CameraModel ParseCamera(const ConfigNode& node) {
 
 void ParseRenderer(const ConfigNode& node, GenerateConfig* config) {
   node.ExpectKeys({"backend", "preset", "samples_per_pixel", "area_light_samples", "ao_samples",
-                   "ao_distance", "exposure", "tone_map", "tile_size", "shadow_patch_size"});
+                   "ao_distance", "exposure", "tone_map", "band_rows", "shadow_patch_size"});
   config->backend = node.Get<std::string>("backend", config->backend);
   if (config->backend != "embree" && config->backend != "osmesa") {
     node["backend"].Fail("unknown backend '" + config->backend + "' (embree, osmesa)");
@@ -111,7 +111,7 @@ void ParseRenderer(const ConfigNode& node, GenerateConfig* config) {
   r.ao_distance = static_cast<float>(Number(node, "ao_distance", r.ao_distance));
   r.exposure = static_cast<float>(Number(node, "exposure", r.exposure));
   r.tone_map = node.Get<bool>("tone_map", r.tone_map);
-  r.tile_size = node.Get<int>("tile_size", r.tile_size);
+  r.band_rows = node.Get<int>("band_rows", r.band_rows);
   r.shadow_patch_size = static_cast<float>(Number(node, "shadow_patch_size", r.shadow_patch_size));
   Validate(node, r);
 }

@@ -45,7 +45,7 @@ TEST(EmbreeOptionsTest, IsValidRejectsOutOfRangeFieldsWithTheirName) {
             std::string::npos);
   EXPECT_NE(why_invalid([](RenderOptions& o) { o.exposure = std::nanf(""); }).find("exposure"),
             std::string::npos);
-  EXPECT_NE(why_invalid([](RenderOptions& o) { o.tile_size = 0; }).find("tile_size"), std::string::npos);
+  EXPECT_NE(why_invalid([](RenderOptions& o) { o.band_rows = 0; }).find("band_rows"), std::string::npos);
   EXPECT_NE(why_invalid([](RenderOptions& o) { o.preset = "ultra"; }).find("preset"), std::string::npos);
 }
 
@@ -71,15 +71,15 @@ TEST(EmbreeOptionsTest, RenderRejectsAnInvalidCamera) {
   EXPECT_THROW(renderer->Render(camera, SE3d()), InputError);
 }
 
-TEST(EmbreeOptionsTest, TileSizesThatDoNotDivideTheImageCoverEveryPixel) {
+TEST(EmbreeOptionsTest, BandHeightsThatDoNotDivideTheImageCoverEveryPixel) {
   Scene scene = testing::EmptyScene();
   scene.materials.push_back(testing::Matte({0.5f, 0.5f, 0.5f}));
   scene.meshes.push_back(testing::Quad({0.f, 0.f, 3.f}, {1.f, 0.f, 0.f}, {0.f, -1.f, 0.f}, 50.f, 0, 4));
-  for (const int tile : {1, 7, 16, 100}) {
+  for (const int rows : {1, 7, 16, 100}) {
     RenderOptions options = RenderOptions::Preset("fast");
-    options.tile_size = tile;
+    options.band_rows = rows;
     const Frame frame = CreateRenderer("embree", scene, options)->Render(testing::SmallCamera(), SE3d());
-    for (const uint16_t id : frame.instance.data) ASSERT_EQ(id, 4) << "tile " << tile;
+    for (const uint16_t id : frame.instance.data) ASSERT_EQ(id, 4) << "band_rows " << rows;
   }
 }
 

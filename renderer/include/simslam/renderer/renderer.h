@@ -52,7 +52,8 @@ struct RenderOptions {
   float ao_distance = 0.5f;  // metres; occluders farther away do not darken
   float exposure = 1.0f;     // linear scale before tone mapping
   bool tone_map = true;      // filmic curve before sRGB; false = clamp
-  int tile_size = 16;        // pixels per side of a parallel tile
+  int band_rows = 4;         // image rows per parallel task, which renders them full width (embree rounds
+                             // up to whole 4-row packets); wide bands write each image row in order
   uint64_t seed = 0;         // jitter and sampling patterns
   bool gt_only = false;      // skip RGB (rgb and rgb_linear stay empty): GT-only passes run ~3x faster
   bool light_culling =
