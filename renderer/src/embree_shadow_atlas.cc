@@ -128,7 +128,8 @@ ShadowAtlas::ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene
     triangles_[t] = {total, lattices[t].nu, lattices[t].nv, lattices[t].origin};
     total += static_cast<size_t>(lattices[t].nu) * lattices[t].nv;
   }
-  patches_.assign(total, Visibility{});
+  words_per_patch_ = lights.size() <= 16 ? 1 : lights.size() <= 32 ? 2 : 4;
+  patch_words_.assign(total * words_per_patch_, 0u);
 
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, lattices.size()), [&](const tbb::blocked_range<size_t>& range) {
@@ -243,7 +244,23 @@ ShadowAtlas::ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene
                   any |= any_bits[static_cast<size_t>(b) * vx + a];
                 }
               }
-              patches_[out.offset + static_cast<size_t>(j) * l.nu + i] = {all, decided & ~any};
+              const uint64_t dark = decided & ~any;
+              uint32_t* w =
+                  &patch_words_[(out.offset + static_cast<size_t>(j) * l.nu + i) * words_per_patch_];
+              switch (words_per_patch_) {
+                case 1:
+                  w[0] = static_cast<uint32_t>(all | dark << 16);
+                  break;
+                case 2:
+                  w[0] = static_cast<uint32_t>(all);
+                  w[1] = static_cast<uint32_t>(dark);
+                  break;
+                default:
+                  w[0] = static_cast<uint32_t>(all);
+                  w[1] = static_cast<uint32_t>(all >> 32);
+                  w[2] = static_cast<uint32_t>(dark);
+                  w[3] = static_cast<uint32_t>(dark >> 32);
+              }
             }
           }
         }

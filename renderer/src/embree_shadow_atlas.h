@@ -51,7 +51,7 @@ class ShadowAtlas {
               const std::vector<shading::LightShape>& lights, const LightGrid& light_grid,
               bool soft_area_lights, float patch_size);
 
-  bool empty() const { return patches_.empty(); }
+  bool empty() const { return patch_words_.empty(); }
   // The patch of the hit (geometry, primitive, Embree barycentrics u, v).
   Visibility At(unsigned geom_id, unsigned prim_id, float u, float v) const {
     const TrianglePatches& t = triangles_[first_triangle_[geom_id] + prim_id];
@@ -61,12 +61,20 @@ class ShadowAtlas {
     // The clamps also catch barycentrics a rounding error puts outside [0, 1].
     const int i = a > 0.f ? std::min(static_cast<int>(a), t.nu - 1) : 0;
     const int j = c > 0.f ? std::min(static_cast<int>(c), t.nv - 1) : 0;
-    return patches_[t.offset + static_cast<size_t>(j) * t.nu + i];
+    const uint32_t* w = &patch_words_[(t.offset + static_cast<size_t>(j) * t.nu + i) * words_per_patch_];
+    switch (words_per_patch_) {
+      case 1:
+        return {w[0] & 0xFFFFu, w[0] >> 16};
+      case 2:
+        return {w[0], w[1]};
+      default:
+        return {w[0] | uint64_t{w[1]} << 32, w[2] | uint64_t{w[3]} << 32};
+    }
   }
 
  private:
   // A triangle's nu x nv patches over the parallelogram spanned by the edges
-  // from corner `origin`, row-major from patches_[offset].
+  // from corner `origin`, row-major from patch number `offset`.
   struct TrianglePatches {
     size_t offset = 0;
     int nu = 1, nv = 1;
@@ -74,7 +82,13 @@ class ShadowAtlas {
   };
   std::vector<size_t> first_triangle_;  // per geometry id
   std::vector<TrianglePatches> triangles_;
-  std::vector<Visibility> patches_;
+  // Each patch's lit bits then its dark bits, in fields of 16, 32 or 64 bits
+  // (the fewest that hold every light): 1, 2 or 4 words per patch. Lookups
+  // miss the cache, so the fewer bytes the better: with the default
+  // apartment's 11 lights, 4 bytes instead of 16 took 1.2 of 32 ms CPU off a
+  // `fast` frame.
+  std::vector<uint32_t> patch_words_;
+  int words_per_patch_ = 1;
 };
 
 }  // namespace simslam

@@ -113,6 +113,23 @@ TEST_F(ShadowAtlasTest, TheCardTopIsLit) {
   EXPECT_EQ(top.dark, 0u);
 }
 
+// Patches pack their bits in 16-, 32- or 64-bit fields, by the number of
+// lights: with n copies of the light, the bits of all n agree in every field
+// width.
+TEST_F(ShadowAtlasTest, EveryLightCountKeepsEachLightsBits) {
+  for (const size_t n : {16u, 17u, 32u, 33u, 64u}) {
+    SCOPED_TRACE("lights " + std::to_string(n));
+    const std::vector<shading::LightShape> copies(n, lights_.front());
+    atlas_ = ShadowAtlas(rtc_scene_, ~0u, scene_, copies, LightGrid(), false, kPatch);
+    const uint64_t all = n == 64 ? ~0ull : (1ull << n) - 1;
+    const ShadowAtlas::Visibility shadow = Below(0.f, 0.f), open = Below(2.f, 0.f);
+    EXPECT_EQ(shadow.dark, all);
+    EXPECT_EQ(shadow.lit, 0u);
+    EXPECT_EQ(open.lit, all);
+    EXPECT_EQ(open.dark, 0u);
+  }
+}
+
 // Without a patch size, or with more lights than a mask holds, no atlas.
 TEST_F(ShadowAtlasTest, NoPatchSizeOrTooManyLightsGiveNoAtlas) {
   EXPECT_TRUE(ShadowAtlas(rtc_scene_, ~0u, scene_, lights_, LightGrid(), false, 0.f).empty());
