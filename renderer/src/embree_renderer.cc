@@ -174,17 +174,47 @@ struct BlockWriter {
   void Write(const uint8_t (&lanes)[3][kPacket], ImageRgb8* image) const {
     Write<3>([&](int k, int i) { return lanes[k][i]; }, image);
   }
+  // Float rows of whole blocks go out as 4-float vector stores, (x, y, z)
+  // interleaved by shuffles: scalar stores were 4% of a `fast` frame.
   void Write(const Lanes& lanes, ImageF32* image) const {
     alignas(64) float values[kPacket];
     Store(lanes, values);
-    Write<1>([&](int, int i) { return values[i]; }, image);
+    if (columns < kBlock) return Write<1>([&](int, int i) { return values[i]; }, image);
+    for (int r = 0; r < rows; ++r) _mm_storeu_ps(&image->at(bx, by + r), _mm_load_ps(&values[r * kBlock]));
   }
   void Write(const Vec3L& lanes, ImageF32* image) const {
     alignas(64) float values[3][kPacket];
     Store3(lanes, values);
-    Write<3>([&](int k, int i) { return values[k][i]; }, image);
+    if (columns < kBlock) return Write<3>([&](int k, int i) { return values[k][i]; }, image);
+    for (int r = 0; r < rows; ++r) {
+      const __m128 x = _mm_load_ps(&values[0][r * kBlock]), y = _mm_load_ps(&values[1][r * kBlock]),
+                   z = _mm_load_ps(&values[2][r * kBlock]);
+      float* out = &image->at(bx, by + r);
+      // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+      _mm_storeu_ps(out, _mm_shuffle_ps(_mm_unpacklo_ps(x, y), _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0)),
+                                        _MM_SHUFFLE(2, 0, 1, 0)));
+      _mm_storeu_ps(out + 4, _mm_shuffle_ps(_mm_shuffle_ps(y, z, _MM_SHUFFLE(1, 1, 1, 1)),
+                                            _mm_unpackhi_ps(x, y), _MM_SHUFFLE(1, 0, 2, 0)));
+      _mm_storeu_ps(out + 8,
+                    _mm_shuffle_ps(_mm_shuffle_ps(z, x, _MM_SHUFFLE(3, 3, 2, 2)),
+                                   _mm_shuffle_ps(y, z, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0)));
+    }
   }
 };
+
+// Each lane's light mask, and the lanes whose bit l is set.
+using LightBits = stdx::fixed_size_simd<uint64_t, kPacket>;
+LaneMask LightBit(const LightBits& bits, size_t l) {
+  return stdx::__proposed::static_simd_cast<LaneMask>((bits & (uint64_t{1} << l)) != 0u);
+}
+
+// The valid lanes that hit something.
+LaneMask HitMask(const int* valid, const RTCRayHit16& hits) {
+  using Ints = stdx::fixed_size_simd<unsigned, kPacket>;
+  const Ints geom_id(hits.hit.geomID, stdx::element_aligned);
+  const Ints lane_valid(reinterpret_cast<const unsigned*>(valid), stdx::element_aligned);
+  return stdx::__proposed::static_simd_cast<LaneMask>(geom_id != RTC_INVALID_GEOMETRY_ID && lane_valid != 0u);
+}
 
 // The normals of a packet's camera-ray hits.
 struct PacketNormals {
@@ -514,15 +544,13 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   // Ground truth from the centre rays; misses are written as 0 because the
   // images may be reused from the previous frame.
   const PacketNormals normals = FacingNormals(meshes_, primary);
-  bool hit_lanes[kPacket];
+  const LaneMask hit = HitMask(valid, primary);
   uint16_t instance[kPacket], semantic[kPacket];
   for (int i = 0; i < kPacket; ++i) {
-    hit_lanes[i] = valid[i] && primary.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-    const MeshShading* mesh = hit_lanes[i] ? &meshes_[primary.hit.geomID[i]] : nullptr;
+    const MeshShading* mesh = hit[i] ? &meshes_[primary.hit.geomID[i]] : nullptr;
     instance[i] = mesh ? mesh->instance_id : 0;
     semantic[i] = mesh ? mesh->semantic : 0;
   }
-  const LaneMask hit(hit_lanes, stdx::element_aligned);
   stats->hits += static_cast<uint64_t>(stdx::popcount(hit));
   stats->back_face_hits += static_cast<uint64_t>(stdx::popcount(hit && normals.back_face));
   const Lanes range = shading::Select(hit, Load(primary.ray.tfar), Lanes(0.f));
@@ -605,9 +633,9 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   out.normals = normals;
   const Vec3L dir = Load3(hits.ray.dir_x, hits.ray.dir_y, hits.ray.dir_z);
   const Lanes t = Load(hits.ray.tfar);
+  out.hit = HitMask(valid, hits);
   bool hit[kPacket];
-  for (int i = 0; i < kPacket; ++i) hit[i] = valid[i] && hits.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-  out.hit = LaneMask(hit, stdx::element_aligned);
+  out.hit.copy_to(hit, stdx::element_aligned);
   out.p = shading::Select(out.hit, Load3(hits.ray.org_x, hits.ray.org_y, hits.ray.org_z) + t * dir, kZero3);
   out.wo = Lanes(-1.f) * dir;
   // Pixel-cone footprint on the surface per unit of uv scale, for the mip level.
@@ -799,6 +827,9 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     }
     any_light |= light_masks[i];
   }
+  const LightBits wanted_bits = LightBits(light_masks, stdx::element_aligned) &
+                                ~LightBits(dark_bits, stdx::element_aligned),
+                  lit_lanes(lit_bits, stdx::element_aligned);
   for (size_t l = 0; l < lights_.size(); ++l) {
     if (!((any_light >> l) & 1)) continue;
     const shading::LightShape& light = lights_[l];
@@ -806,12 +837,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     const bool soft = light.type == Light::Type::kArea && options_.area_light_samples > 1;
     const int m = soft ? per_sample(options_.area_light_samples) : 1, total = m * spp;
     const float weight = 1.f / static_cast<float>(m);
-    bool wanted[kPacket], lit[kPacket];
-    for (int i = 0; i < kPacket; ++i) {
-      wanted[i] = ((light_masks[i] & ~dark_bits[i]) >> l) & 1;
-      lit[i] = (lit_bits[i] >> l) & 1;
-    }
-    const LaneMask wanted_mask(wanted, stdx::element_aligned), lit_mask(lit, stdx::element_aligned);
+    const LaneMask wanted_mask = LightBit(wanted_bits, l), lit_mask = LightBit(lit_lanes, l);
     for (int j = 0; j < m; ++j) {
       alignas(64) float s[kPacket], t[kPacket];
       for (int i = 0; i < kPacket; ++i) {
