@@ -229,7 +229,6 @@ struct PacketSurface {
   LaneMask hit;
   Vec3L p;   // world position
   Vec3L wo;  // towards the viewer
-  PacketNormals normals;
   shading::Surface<Lanes> surface;
   Vec3L emission;
 };
@@ -630,7 +629,6 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
                                                          const float* spread,
                                                          const PacketNormals& normals) const {
   PacketSurface out;
-  out.normals = normals;
   const Vec3L dir = Load3(hits.ray.dir_x, hits.ray.dir_y, hits.ray.dir_z);
   const Lanes t = Load(hits.ray.tfar);
   out.hit = HitMask(valid, hits);
@@ -714,9 +712,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     };
     const Lanes tu = interpolate_uv(0), tv = interpolate_uv(1);
     // Mip level log2(texels under the pixel footprint).
-    alignas(64) float texels[kPacket], lod[kPacket];
-    Store(Load(footprint) * lanes(texel_scale), texels);
-    for (int i = 0; i < kPacket; ++i) lod[i] = std::log2(std::max(texels[i], 1e-8f));
+    const Lanes lod = shading::Log2(shading::Max(Load(footprint) * lanes(texel_scale), Lanes(1e-8f)));
     // Lanes on one texture are looked up together.
     bool pending[kPacket];
     for (int i = 0; i < kPacket; ++i)
@@ -729,7 +725,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
         active[i] = pending[i] && (uniform || texture_of[i] == texture);
         pending[i] &= !active[i];
       }
-      const Vec3L texel = textures_[texture].Sample(tu, tv, Load(lod), active);
+      const Vec3L texel = textures_[texture].Sample(tu, tv, lod, active);
       albedo = shading::Select(LaneMask(active, stdx::element_aligned), albedo * texel, albedo);
     }
   }
@@ -743,10 +739,12 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
                                                   const float* spread, const uint64_t* keys,
                                                   const PacketNormals* normals, Rng* rngs, Vec3L* radiance,
                                                   BandStats* stats) const {
-  const PacketSurface sp = SurfaceAt(valid, hits, spread, normals ? *normals : FacingNormals(meshes_, hits));
+  std::optional<PacketNormals> sample_normals;
+  if (!normals) normals = &sample_normals.emplace(FacingNormals(meshes_, hits));
+  const PacketSurface sp = SurfaceAt(valid, hits, spread, *normals);
   if (stdx::none_of(sp.hit)) return;
-  const Vec3L& n_geo = sp.normals.n_geo;
-  const Vec3L& n = sp.normals.n;
+  const Vec3L& n_geo = normals->n_geo;
+  const Vec3L& n = normals->n;
   // Shadow and AO rays start off the surface, on the side the camera sees.
   const Vec3L origin = sp.p + Lanes(kShadowRayOffset) * n_geo;
   alignas(64) int ray_valid[kPacket];

@@ -118,6 +118,21 @@ template <class T, class C>
   return {Select(c, a.x, b.x), Select(c, a.y, b.y), Select(c, a.z, b.z)};
 }
 
+// log2 of positive normal floats to within 3e-5: the exponent bits plus a
+// least-squares quintic in the mantissa, exact at powers of two. It picks mip
+// levels, where that is far below anything visible; libm's log2f lane by
+// lane had been 2% of a `fast` frame.
+template <int N>
+[[gnu::always_inline]] inline Lanes<N> Log2(const Lanes<N>& x) {
+  using I = stdx::fixed_size_simd<int, N>;
+  const I bits = stdx::__proposed::simd_bit_cast<I>(x);
+  const Lanes<N> exponent = stdx::static_simd_cast<Lanes<N>>((bits >> 23) - 127);
+  const Lanes<N> t = stdx::__proposed::simd_bit_cast<Lanes<N>>((bits & 0x7fffff) | 0x3f800000) - 1.f;
+  const Lanes<N> p =
+      1.44182587f + t * (-0.708682923f + t * (0.415424722f + t * (-0.194426369f + t * 0.0458872202f)));
+  return exponent + t * p;
+}
+
 // ACES filmic curve fitted by Narkowicz (2015): 0 -> 0, monotonic, saturates
 // to 1 at x ~ 7.24 (clamped there), so highlights roll off instead of
 // clipping; NaN and negative values map to 0.

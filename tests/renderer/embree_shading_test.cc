@@ -139,6 +139,22 @@ TEST(EmbreeShadingTest, BrdfAtNormalIncidenceHasTheClosedForm) {
   EXPECT_EQ(shading::BrdfCos(surface, z, z, -z), Eigen::Vector3f::Zero());
 }
 
+TEST(EmbreeShadingTest, Log2MatchesTheLibraryFromTexelsToMegatexels) {
+  constexpr double kLog2Tol = 3e-5;  // the mantissa polynomial's fit
+  using Lanes4 = shading::Lanes<4>;
+  double worst = 0.0;
+  for (double x = 1e-8; x < 1e7; x *= 1.0173) {
+    const float xs[4] = {static_cast<float>(x), static_cast<float>(x * 1.25), static_cast<float>(x * 1.5),
+                         static_cast<float>(x * 1.999)};
+    const Lanes4 log2 = shading::Log2(Lanes4(xs, std::experimental::element_aligned));
+    for (int i = 0; i < 4; ++i)
+      worst = std::max(worst, std::abs(log2[i] - std::log2(static_cast<double>(xs[i]))));
+  }
+  EXPECT_LT(worst, kLog2Tol);
+  // Powers of two are exact, so mip levels switch where they should.
+  for (const float x : {0.125f, 1.f, 2.f, 1024.f}) EXPECT_EQ(shading::Log2(Lanes4(x))[0], std::log2(x));
+}
+
 TEST(EmbreeShadingTest, ToneMapOffClampsLinearValues) {
   Scene scene = WallScene(Matte({0.5f, 0.5f, 0.5f}));
   scene.ambient = 4.f;  // radiance 2: clipped to white without the curve
