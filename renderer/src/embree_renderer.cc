@@ -809,20 +809,20 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   // sampling the grid still decides which lights draw random numbers (a dark
   // light draws them too), so the atlas does not shift the sample streams of
   // the lights after it.
-  uint64_t light_masks[kPacket], lit_bits[kPacket], dark_bits[kPacket];
+  uint64_t light_masks[kPacket], lit_bits[kPacket] = {}, dark_bits[kPacket] = {};
   uint64_t any_light = 0;
   const bool use_grid = needs_random_ || shadow_atlas_.empty();
+  bool hit[kPacket];
+  sp.hit.copy_to(hit, stdx::element_aligned);
+  if (!shadow_atlas_.empty()) {
+    shadow_atlas_.AtLanes<kPacket>(hits.hit.geomID, hits.hit.primID, hits.hit.u, hits.hit.v, hit, lit_bits,
+                                   dark_bits);
+  }
   for (int i = 0; i < kPacket; ++i) {
-    light_masks[i] = lit_bits[i] = dark_bits[i] = 0;
-    if (!sp.hit[i]) continue;
+    light_masks[i] = 0;
+    if (!hit[i]) continue;
     light_masks[i] = use_grid ? light_grid_.Mask({shadow.org_x[i], shadow.org_y[i], shadow.org_z[i]}) : ~0ull;
-    if (!shadow_atlas_.empty()) {
-      const ShadowAtlas::Visibility v =
-          shadow_atlas_.At(hits.hit.geomID[i], hits.hit.primID[i], hits.hit.u[i], hits.hit.v[i]);
-      lit_bits[i] = v.lit;
-      dark_bits[i] = v.dark;
-      if (!needs_random_) light_masks[i] &= ~v.dark;
-    }
+    if (!needs_random_) light_masks[i] &= ~dark_bits[i];
     any_light |= light_masks[i];
   }
   const LightBits wanted_bits = LightBits(light_masks, stdx::element_aligned) &

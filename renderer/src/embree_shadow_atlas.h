@@ -54,21 +54,65 @@ class ShadowAtlas {
   bool empty() const { return patch_words_.empty(); }
   // The patch of the hit (geometry, primitive, Embree barycentrics u, v).
   Visibility At(unsigned geom_id, unsigned prim_id, float u, float v) const {
-    const TrianglePatches& t = triangles_[first_triangle_[geom_id] + prim_id];
-    const float b[3] = {1.f - u - v, u, v};
-    const float a = b[(t.origin + 1) % 3] * static_cast<float>(t.nu);
-    const float c = b[(t.origin + 2) % 3] * static_cast<float>(t.nv);
-    // The clamps also catch barycentrics a rounding error puts outside [0, 1].
-    const int i = a > 0.f ? std::min(static_cast<int>(a), t.nu - 1) : 0;
-    const int j = c > 0.f ? std::min(static_cast<int>(c), t.nv - 1) : 0;
-    const uint32_t* w = &patch_words_[(t.offset + static_cast<size_t>(j) * t.nu + i) * words_per_patch_];
-    switch (words_per_patch_) {
-      case 1:
-        return {w[0] & 0xFFFFu, w[0] >> 16};
-      case 2:
-        return {w[0], w[1]};
-      default:
-        return {w[0] | uint64_t{w[1]} << 32, w[2] | uint64_t{w[3]} << 32};
+    const bool active = true;
+    uint64_t lit, dark;
+    AtLanes<1>(&geom_id, &prim_id, &u, &v, &active, &lit, &dark);
+    return {lit, dark};
+  }
+  // At() for the `active` lanes of a packet, into lit[i] and dark[i] (0 for
+  // the others), with the patch coordinates computed for all lanes at once.
+  template <int N>
+  void AtLanes(const unsigned* geom_id, const unsigned* prim_id, const float* u, const float* v,
+               const bool* active, uint64_t* lit, uint64_t* dark) const {
+    namespace stdx = std::experimental;
+    using F = shading::Lanes<N>;
+    using I = stdx::fixed_size_simd<int, N>;
+    int first = 0;
+    while (first < N && !active[first]) ++first;
+    alignas(64) int origin[N], nu[N], nv[N], i[N], j[N];
+    size_t offset[N];
+    for (int k = 0; k < N; ++k) {
+      // Inactive lanes borrow the first active lane's triangle.
+      const int lane = active[k] ? k : first;
+      const TrianglePatches& t =
+          lane < N ? triangles_[first_triangle_[geom_id[lane]] + prim_id[lane]] : TrianglePatches{};
+      origin[k] = t.origin;
+      nu[k] = t.nu;
+      nv[k] = t.nv;
+      offset[k] = t.offset;
+    }
+    const F bu(u, stdx::element_aligned), bv(v, stdx::element_aligned), bw = 1.f - bu - bv;
+    const F o = stdx::static_simd_cast<F>(I(origin, stdx::element_aligned));
+    const I inu(nu, stdx::element_aligned), inv(nv, stdx::element_aligned);
+    // Barycentrics (origin + 1) % 3 and (origin + 2) % 3 of (w, u, v), in
+    // patches; the clamps also catch values a rounding error puts outside [0, 1].
+    const F a =
+        shading::Select(o == 0.f, bu, shading::Select(o == 1.f, bv, bw)) * stdx::static_simd_cast<F>(inu);
+    const F c =
+        shading::Select(o == 0.f, bv, shading::Select(o == 1.f, bw, bu)) * stdx::static_simd_cast<F>(inv);
+    const auto cell = [](const F& x, const I& count) {
+      return stdx::min(stdx::static_simd_cast<I>(shading::Select(x > 0.f, x, F(0.f))), count - 1);
+    };
+    cell(a, inu).copy_to(i, stdx::element_aligned);
+    cell(c, inv).copy_to(j, stdx::element_aligned);
+    for (int k = 0; k < N; ++k) {
+      lit[k] = dark[k] = 0;
+      if (!active[k]) continue;
+      const uint32_t* w =
+          &patch_words_[(offset[k] + static_cast<size_t>(j[k]) * nu[k] + i[k]) * words_per_patch_];
+      switch (words_per_patch_) {
+        case 1:
+          lit[k] = w[0] & 0xFFFFu;
+          dark[k] = w[0] >> 16;
+          break;
+        case 2:
+          lit[k] = w[0];
+          dark[k] = w[1];
+          break;
+        default:
+          lit[k] = w[0] | uint64_t{w[1]} << 32;
+          dark[k] = w[2] | uint64_t{w[3]} << 32;
+      }
     }
   }
 
