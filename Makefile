@@ -26,8 +26,15 @@ demo: build
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -LE bench
 
-bench: build
-	@tools/bench.sh $(BUILD)
+# Benchmarks measure a build for this machine's CPU, in its own folder:
+# SIMSLAM_ARCH=native writes the same bytes as the portable build, only
+# faster. `make bench BENCH_ARCH=` measures the portable build.
+BENCH_ARCH ?= native
+bench: deps
+	@cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DSIMSLAM_ARCH=$(BENCH_ARCH) \
+		-DSIMSLAM_BUILD_TESTS=OFF $(CMAKE_FLAGS) >/dev/null
+	@cmake --build build-bench -j$(JOBS)
+	@tools/bench.sh build-bench
 
 # Debug build with ASan+UBSan in its own folder, then the tests under it.
 sanitize: export LSAN_OPTIONS = suppressions=$(CURDIR)/tools/lsan.supp
@@ -39,4 +46,4 @@ format:
 	@git ls-files '*.cc' '*.h' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD) build-asan $(DEMO_OUT)
+	rm -rf $(BUILD) build-asan build-bench $(DEMO_OUT)
