@@ -221,6 +221,73 @@ TEST(EmbreeShadingTest, MipMapsAverageADistantCheckerboardAndKeepANearOneSharp) 
   EXPECT_LT(far_variance, kFarVarianceMax);
 }
 
+// Most packets lie on one triangle, and shading reads that triangle once for
+// all 16 lanes; packets over several triangles read each lane's own. The
+// same textured, vertex-coloured wall under a point light, as 2 triangles
+// (every packet on one) and as a 37x37 grid of cells that do not line up
+// with the 4x4 pixel blocks (most packets over several), must look alike:
+// only the float rounding of the interpolation differs.
+TEST(EmbreeShadingTest, PacketsOnOneTriangleShadeAsPacketsOverMany) {
+  constexpr double kPathRelTol = 1e-3;
+  constexpr int kCells = 37;
+  constexpr float kHalfSize = 2.5f, kRepeat = 5.f;  // the wall fills the view
+  Texture texture;
+  texture.name = "noise";
+  texture.image = ImageRgb8(16, 16, 3);
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      for (int k = 0; k < 3; ++k)
+        texture.image.at(x, y, k) = static_cast<uint8_t>((x * 37 + y * 91 + k * 53) % 256);
+    }
+  }
+  const auto render = [&](const Mesh& wall) {
+    Scene scene = EmptyScene();
+    Material material = Matte({1.f, 1.f, 1.f});
+    material.texture = 0;
+    material.specular = 0.5f;
+    material.roughness = 0.4f;
+    scene.materials.push_back(material);
+    scene.textures.push_back(texture);
+    scene.meshes.push_back(wall);
+    scene.meshes.back().colors.assign(wall.positions.size(), {200, 150, 90});
+    Light light;
+    light.type = Light::Type::kPoint;
+    light.position = {1.f, 0.3f, 0.2f};
+    light.intensity = 2.f;
+    scene.lights.push_back(light);
+    return CreateRenderer("embree", scene, RenderOptions::Preset("fast"))
+        ->Render(SmallCamera(), FacingWallPose());
+  };
+  const Mesh quad = Quad({2.f, 0.f, 0.f}, {0.f, -1.f, 0.f}, {0.f, 0.f, 1.f}, kHalfSize, 0, 1, kRepeat);
+  ASSERT_EQ(quad.triangles.size(), 2u);
+  Mesh grid = quad;
+  grid.positions.clear();
+  grid.uvs.clear();
+  grid.triangles.clear();
+  for (int j = 0; j <= kCells; ++j) {
+    for (int i = 0; i <= kCells; ++i) {
+      const float a = static_cast<float>(i) / kCells, b = static_cast<float>(j) / kCells;
+      grid.positions.push_back((1.f - a) * (1.f - b) * quad.positions[0] + a * (1.f - b) * quad.positions[1] +
+                               a * b * quad.positions[2] + (1.f - a) * b * quad.positions[3]);
+      grid.uvs.emplace_back(a * kRepeat, b * kRepeat);
+    }
+  }
+  for (int j = 0; j < kCells; ++j) {
+    for (int i = 0; i < kCells; ++i) {
+      const int v0 = j * (kCells + 1) + i, v1 = v0 + 1, v2 = v1 + kCells + 1, v3 = v0 + kCells + 1;
+      grid.triangles.push_back({v0, v1, v2});
+      grid.triangles.push_back({v0, v2, v3});
+    }
+  }
+  const Frame one = render(quad), many = render(grid);
+  double worst = 0.0;
+  for (size_t i = 0; i < one.rgb_linear.data.size(); ++i) {
+    const double a = one.rgb_linear.data[i], b = many.rgb_linear.data[i];
+    worst = std::max(worst, std::abs(a - b) / std::max(a, 1e-3));
+  }
+  EXPECT_LT(worst, kPathRelTol);
+}
+
 // A 0.6 m card 1 m above the floor under a 0.6 m area light 2 m up: the
 // penumbra spans 0.3 m < |x| < 0.9 m. One light sample (the centre) gives a
 // hard shadow, so each floor pixel is either fully lit or black; 16 samples
