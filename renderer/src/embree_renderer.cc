@@ -571,10 +571,10 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   // pixel anyway.
   const float spread_scale = 1.f / std::sqrt(static_cast<float>(spp));
   Store(Load(block.spread) * spread_scale, spread);
-  for (int i = 0; i < kPacket; ++i) pixels[i] = static_cast<uint64_t>(lane_y[i]) * table.width + lane_x[i];
   // Lanes outside the image get generators too but never draw from them.
   std::optional<std::array<Rng, kPacket>> lane_rngs;
   if (needs_random_) {
+    for (int i = 0; i < kPacket; ++i) pixels[i] = static_cast<uint64_t>(lane_y[i]) * table.width + lane_x[i];
     lane_rngs.emplace(LaneRngs(options_.seed, pixels, std::make_index_sequence<kPacket>()));
     for (int i = 0; i < kPacket; ++i) keys[i] = valid[i] ? (*lane_rngs)[i].NextU64() : 0;
   }
@@ -655,18 +655,18 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     uniform &= !hit[i] ||
                (hits.hit.geomID[i] == hits.hit.geomID[first] && hits.hit.primID[i] == hits.hit.primID[first]);
   }
-  alignas(64) float corner_colour[3][3][kPacket] = {}, corner_uv[3][2][kPacket] = {},
-                    texel_scale[kPacket] = {};
-  alignas(64) float base[3][kPacket] = {}, emission[3][kPacket] = {}, alpha[kPacket] = {}, f0[kPacket] = {};
-  bool coloured[kPacket] = {};
+  alignas(64) float corner_colour[3][3][kPacket], corner_uv[3][2][kPacket], texel_scale[kPacket];
+  alignas(64) float base[3][kPacket], emission[3][kPacket], alpha[kPacket], f0[kPacket];
+  bool coloured[kPacket];
   int texture_of[kPacket];  // -1 = no texture lookup
-  std::fill_n(texture_of, kPacket, -1);
-  const auto fetch = [&](int i) {
-    const MeshShading& mesh = meshes_[hits.hit.geomID[i]];
+  // Lane i gets the attributes of lane `source`'s hit.
+  const auto fetch = [&](int i, int source) {
+    const MeshShading& mesh = meshes_[hits.hit.geomID[source]];
     const MaterialShading& material = materials_[mesh.material];
-    const unsigned prim = hits.hit.primID[i];
+    const unsigned prim = hits.hit.primID[source];
     const Eigen::Vector3i& tri = mesh.triangles[prim];
     coloured[i] = !mesh.colors.empty();
+    texture_of[i] = -1;
     for (int c = 0; c < 3 && coloured[i]; ++c) {
       for (int k = 0; k < 3; ++k) corner_colour[c][k][i] = mesh.colors[tri[c]][k];
     }
@@ -685,11 +685,11 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     f0[i] = material.surface.f0;
   };
   if (uniform) {
-    fetch(first);
+    fetch(first, first);
   } else {
-    for (int i = first; i < kPacket; ++i) {
-      if (hit[i]) fetch(i);
-    }
+    // Lanes that missed borrow the first hit, so that every lane holds
+    // finite values.
+    for (int i = 0; i < kPacket; ++i) fetch(i, hit[i] ? i : first);
   }
   const auto lanes = [&](const float* values) { return uniform ? Lanes(values[first]) : Load(values); };
   const auto lanes3 = [&](const float(&values)[3][kPacket]) {
