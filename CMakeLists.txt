@@ -15,8 +15,16 @@ option(SIMSLAM_WERROR "Treat warnings as errors (CI)" OFF)
 option(SIMSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIMSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SIMSLAM_BUILD_BENCH "Build the Google Benchmark suite" ON)
-set(SIMSLAM_ARCH "" CACHE STRING
-    "Target CPU for -march (e.g. native, x86-64-v4); empty = the compiler's portable default")
+# x86-64-v2 (SSE4.2: every x86-64 CPU since 2009) by default: its blend
+# instructions make the renderer's masked SIMD code about 6 % faster than the
+# SSE2 baseline. `native` builds for this CPU (AVX-512 here: a third faster).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+  set(simslam_default_arch x86-64-v2)
+else()
+  set(simslam_default_arch "")
+endif()
+set(SIMSLAM_ARCH "${simslam_default_arch}" CACHE STRING
+    "Target CPU for -march (x86-64-v2, native, ...); empty = the compiler's default")
 
 # No fused multiply-add contraction, so a build for a wider instruction set
 # (SIMSLAM_ARCH) computes the same floats and writes the same bytes as the

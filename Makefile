@@ -27,8 +27,8 @@ test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -LE bench
 
 # Benchmarks measure a build for this machine's CPU, in its own folder:
-# SIMSLAM_ARCH=native writes the same bytes as the portable build, only
-# faster. `make bench BENCH_ARCH=` measures the portable build.
+# SIMSLAM_ARCH=native writes the same bytes as the default build, only
+# faster. `make bench BENCH_ARCH=x86-64-v2` measures the default build.
 BENCH_ARCH ?= native
 bench: deps
 	@cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DSIMSLAM_ARCH=$(BENCH_ARCH) \

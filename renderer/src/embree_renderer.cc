@@ -223,8 +223,8 @@ struct PacketNormals {
   LaneMask back_face;  // the geometric normal pointed away from the viewer
 };
 
-// A packet's camera-ray hits made ready for shading; lanes that hit nothing
-// hold zeros.
+// A packet's camera-ray hits made ready for shading. Lanes that hit nothing
+// hold a zero position and some hit's materials: shading masks them out.
 struct PacketSurface {
   LaneMask hit;
   Vec3L p;   // world position
@@ -729,9 +729,8 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
       albedo = shading::Select(LaneMask(active, stdx::element_aligned), albedo * texel, albedo);
     }
   }
-  out.surface = {shading::Select(out.hit, albedo, kZero3), shading::Select(out.hit, lanes(alpha), Lanes(1.f)),
-                 shading::Select(out.hit, lanes(f0), Lanes(0.f))};
-  out.emission = shading::Select(out.hit, lanes3(emission), kZero3);
+  out.surface = {albedo, lanes(alpha), lanes(f0)};
+  out.emission = lanes3(emission);
   return out;
 }
 
