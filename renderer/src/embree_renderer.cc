@@ -142,6 +142,7 @@ Lanes Load(const float* lanes) { return Lanes(lanes, stdx::element_aligned); }
 void Store(const Lanes& lanes, float* out) { lanes.copy_to(out, stdx::element_aligned); }
 Vec3L Load3(const float* x, const float* y, const float* z) { return {Load(x), Load(y), Load(z)}; }
 const Vec3L kZero3 = {Lanes(0.f), Lanes(0.f), Lanes(0.f)};
+// R v in every lane.
 Vec3L Rotate(const Eigen::Matrix3f& R, const Vec3L& v) {
   const auto row = [&](int r) { return Lanes(R(r, 0)) * v.x + Lanes(R(r, 1)) * v.y + Lanes(R(r, 2)) * v.z; };
   return {row(0), row(1), row(2)};
@@ -696,7 +697,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     return Vec3L{lanes(values[0]), lanes(values[1]), lanes(values[2])};
   };
   const auto lane_mask = [&](const bool* values) {
-    return uniform ? LaneMask(values[first]) && out.hit : LaneMask(values, stdx::element_aligned);
+    return uniform ? LaneMask(values[first]) : LaneMask(values, stdx::element_aligned);
   };
   const Lanes u = Load(hits.hit.u), v = Load(hits.hit.v), w = 1.f - u - v;
   // Vertex colours replace the material colour; the texture multiplies either.
