@@ -828,6 +828,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   const LightBits wanted_bits = LightBits(light_masks, stdx::element_aligned) &
                                 ~LightBits(dark_bits, stdx::element_aligned),
                   lit_lanes(lit_bits, stdx::element_aligned);
+  const shading::BrdfView<Lanes> view = shading::ViewTerms(sp.surface, n, sp.wo);
   for (size_t l = 0; l < lights_.size(); ++l) {
     if (!((any_light >> l) & 1)) continue;
     const shading::LightShape& light = lights_[l];
@@ -838,21 +839,24 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     const LaneMask wanted_mask = LightBit(wanted_bits, l), lit_mask = LightBit(lit_lanes, l);
     for (int j = 0; j < m; ++j) {
       alignas(64) float s[kPacket], t[kPacket];
-      for (int i = 0; i < kPacket; ++i) {
+      for (int i = 0; i < kPacket && soft; ++i) {
         s[i] = t[i] = 0.5f;
-        if (!soft || !((light_masks[i] >> l) & 1)) continue;
+        if (!((light_masks[i] >> l) & 1)) continue;
         const float ju = Uniform01(rngs[i]), jv = Uniform01(rngs[i]);
         const Eigen::Vector2f st =
             shading::StratifiedPoint(Stratum(keys[i], l, sample, m, total, j), total, ju, jv);
         s[i] = st.x();
         t[i] = st.y();
       }
-      const shading::LightSample<Lanes> ls = shading::SampleLight(light, sp.p, Load(s), Load(t));
+      const shading::LightSample<Lanes> ls =
+          soft ? shading::SampleLight(light, sp.p, Load(s), Load(t))
+               : shading::SampleLight(light, sp.p, Lanes(0.5f), Lanes(0.5f));
       const LaneMask reach =
           wanted_mask && shading::Dot(n_geo, ls.wi) > 0.f && shading::Dot(n, ls.wi) > 0.f &&
           shading::Max(ls.irradiance.x, shading::Max(ls.irradiance.y, ls.irradiance.z)) > 0.f;
       if (stdx::none_of(reach)) continue;
-      const Vec3L reflected = shading::BrdfCos(sp.surface, n, sp.wo, ls.wi) * (Lanes(weight) * ls.irradiance);
+      const Vec3L reflected =
+          shading::BrdfCos(sp.surface, view, n, sp.wo, ls.wi) * (Lanes(weight) * ls.irradiance);
       LaneMask adds = reach && lit_mask;
       const LaneMask traced = reach && !lit_mask;
       if (stdx::any_of(traced)) {

@@ -203,8 +203,23 @@ struct Surface {
   Vec3<T> albedo;
   T alpha, f0;
 };
+// What BrdfCos needs of the surface and the view alone, so that a shading
+// point computes it once for all its lights.
 template <class T>
-Vec3<T> BrdfCos(const Surface<T>& surface, const Vec3<T>& n, const Vec3<T>& wo, const Vec3<T>& wi);
+struct BrdfView {
+  T n_dot_v;        // clamped above 0
+  T a2;             // alpha^2
+  T lambda_v_root;  // sqrt(n.v^2 (1 - a2) + a2), Smith's view term without n.l
+};
+template <class T>
+BrdfView<T> ViewTerms(const Surface<T>& surface, const Vec3<T>& n, const Vec3<T>& wo);
+template <class T>
+Vec3<T> BrdfCos(const Surface<T>& surface, const BrdfView<T>& view, const Vec3<T>& n, const Vec3<T>& wo,
+                const Vec3<T>& wi);
+template <class T>
+Vec3<T> BrdfCos(const Surface<T>& surface, const Vec3<T>& n, const Vec3<T>& wo, const Vec3<T>& wi) {
+  return BrdfCos(surface, ViewTerms(surface, n, wo), n, wo, wi);
+}
 inline Eigen::Vector3f BrdfCos(const SurfaceParams& surface, const Eigen::Vector3f& n,
                                const Eigen::Vector3f& wo, const Eigen::Vector3f& wi) {
   const Vec3<float> r = BrdfCos(Surface<float>{Broadcast<float>(surface.albedo), surface.alpha, surface.f0},
@@ -276,20 +291,28 @@ inline uint8_t LinearToSrgbByte(float linear) {
 }
 
 template <class T>
-[[gnu::always_inline]] inline Vec3<T> BrdfCos(const Surface<T>& surface, const Vec3<T>& n, const Vec3<T>& wo,
-                                              const Vec3<T>& wi) {
-  const T n_dot_l = Dot(n, wi);
+[[gnu::always_inline]] inline BrdfView<T> ViewTerms(const Surface<T>& surface, const Vec3<T>& n,
+                                                    const Vec3<T>& wo) {
   const T n_dot_v = Max(Dot(n, wo), T(1e-4f));
+  const T a2 = surface.alpha * surface.alpha;
+  return {n_dot_v, a2, Sqrt(n_dot_v * n_dot_v * (1.f - a2) + a2)};
+}
+
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> BrdfCos(const Surface<T>& surface, const BrdfView<T>& view,
+                                              const Vec3<T>& n, const Vec3<T>& wo, const Vec3<T>& wi) {
+  const T n_dot_l = Dot(n, wi);
+  const T& n_dot_v = view.n_dot_v;
   const T diffuse = n_dot_l / kPi;
   const Vec3<T> h_unnormalised = wo + wi;
   const T h_norm = Sqrt(Dot(h_unnormalised, h_unnormalised));
   const T inv_h_norm = 1.f / Max(h_norm, T(1e-6f));
   const T n_dot_h = Max(Dot(n, h_unnormalised) * inv_h_norm, T(0.f));
   const T v_dot_h = Max(Dot(wo, h_unnormalised) * inv_h_norm, T(0.f));
-  const T a2 = surface.alpha * surface.alpha;
+  const T& a2 = view.a2;
   const T denom = n_dot_h * n_dot_h * (a2 - 1.f) + 1.f;
   // Height-correlated Smith visibility, G / (4 n.l n.v), Heitz 2014.
-  const T lambda_v = n_dot_l * Sqrt(n_dot_v * n_dot_v * (1.f - a2) + a2);
+  const T lambda_v = n_dot_l * view.lambda_v_root;
   const T lambda_l = n_dot_v * Sqrt(n_dot_l * n_dot_l * (1.f - a2) + a2);
   // D * V = a2 / (pi denom^2) * 0.5 / (lambda_v + lambda_l), one division.
   const T d_vis = 0.5f * a2 / (kPi * denom * denom * (lambda_v + lambda_l));
@@ -400,11 +423,17 @@ template <int N>
   const I fine = stdx::static_simd_cast<I>(clamped);  // floor: clamped >= 0
   const F a = clamped - stdx::static_simd_cast<F>(fine);
   const F safe_u = Select(finite, u, F(0.5f)), safe_v = Select(finite, v, F(0.5f));
-  const Taps<N> taps[2] = {LevelTaps(safe_u, safe_v, fine, (1.f - a) * kTexelScale),
-                           LevelTaps(safe_u, safe_v, stdx::min(fine + 1, I(levels() - 1)), a * kTexelScale)};
+  // Where the coarser level's weight is 0 (magnified, or already at the
+  // coarsest level) its taps would add +0, so they are skipped.
+  bool blend[N];
+  (a > 0.f).copy_to(blend, stdx::element_aligned);
+  bool any_blend = false;
+  for (int i = 0; i < N; ++i) any_blend |= (blend[i] &= active[i]);
+  Taps<N> taps[2] = {LevelTaps(safe_u, safe_v, fine, (1.f - a) * kTexelScale)};
+  if (any_blend) taps[1] = LevelTaps(safe_u, safe_v, stdx::min(fine + 1, I(levels() - 1)), a * kTexelScale);
   alignas(64) int index[2][4][N];
   alignas(64) float weight[2][4][N];
-  for (int l = 0; l < 2; ++l) {
+  for (int l = 0; l < 1 + any_blend; ++l) {
     for (int k = 0; k < 4; ++k) {
       taps[l].index[k].copy_to(index[l][k], stdx::element_aligned);
       taps[l].weight[k].copy_to(weight[l][k], stdx::element_aligned);
@@ -414,7 +443,7 @@ template <int N>
   for (int i = 0; i < N; ++i) {
     __m128 sum = _mm_setzero_ps();
     if (active[i]) {
-      for (int l = 0; l < 2; ++l) {
+      for (int l = 0; l < 1 + blend[i]; ++l) {
         for (int k = 0; k < 4; ++k) {
           const __m128i bits = _mm_loadl_epi64(
               reinterpret_cast<const __m128i*>(texels_[static_cast<size_t>(index[l][k][i])].data()));
