@@ -1,6 +1,8 @@
 // The Embree ray-tracing backend. The scene is uploaded once (one triangle
 // geometry per mesh, geomID = mesh index, one BVH); each Render traces
 // 16-ray packets over 4x4 pixel blocks of full-width bands that run in parallel.
+// The hot paths are [[gnu::flatten]]: libstdc++'s fixed-size simd operators
+// are only `inline`, and GCC left many of them as calls (docs/architecture.md).
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
 #include <tbb/blocked_range.h>

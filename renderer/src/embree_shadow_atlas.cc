@@ -244,23 +244,7 @@ ShadowAtlas::ShadowAtlas(RTCScene rtc_scene, unsigned occluder_mask, const Scene
                   any |= any_bits[static_cast<size_t>(b) * vx + a];
                 }
               }
-              const uint64_t dark = decided & ~any;
-              uint32_t* w =
-                  &patch_words_[(out.offset + static_cast<size_t>(j) * l.nu + i) * words_per_patch_];
-              switch (words_per_patch_) {
-                case 1:
-                  w[0] = static_cast<uint32_t>(all | dark << 16);
-                  break;
-                case 2:
-                  w[0] = static_cast<uint32_t>(all);
-                  w[1] = static_cast<uint32_t>(dark);
-                  break;
-                default:
-                  w[0] = static_cast<uint32_t>(all);
-                  w[1] = static_cast<uint32_t>(all >> 32);
-                  w[2] = static_cast<uint32_t>(dark);
-                  w[3] = static_cast<uint32_t>(dark >> 32);
-              }
+              SetPatch(out.offset + static_cast<size_t>(j) * l.nu + i, {all, decided & ~any});
             }
           }
         }

@@ -98,25 +98,42 @@ class ShadowAtlas {
     for (int k = 0; k < N; ++k) {
       lit[k] = dark[k] = 0;
       if (!active[k]) continue;
-      const uint32_t* w =
-          &patch_words_[(offset[k] + static_cast<size_t>(j[k]) * nu[k] + i[k]) * words_per_patch_];
-      switch (words_per_patch_) {
-        case 1:
-          lit[k] = w[0] & 0xFFFFu;
-          dark[k] = w[0] >> 16;
-          break;
-        case 2:
-          lit[k] = w[0];
-          dark[k] = w[1];
-          break;
-        default:
-          lit[k] = w[0] | uint64_t{w[1]} << 32;
-          dark[k] = w[2] | uint64_t{w[3]} << 32;
-      }
+      const Visibility patch = Patch(offset[k] + static_cast<size_t>(j[k]) * nu[k] + i[k]);
+      lit[k] = patch.lit;
+      dark[k] = patch.dark;
     }
   }
 
  private:
+  Visibility Patch(size_t index) const {
+    const uint32_t* w = &patch_words_[index * words_per_patch_];
+    switch (words_per_patch_) {
+      case 1:
+        return {w[0] & 0xFFFFu, w[0] >> 16};
+      case 2:
+        return {w[0], w[1]};
+      default:
+        return {w[0] | uint64_t{w[1]} << 32, w[2] | uint64_t{w[3]} << 32};
+    }
+  }
+  void SetPatch(size_t index, const Visibility& v) {
+    uint32_t* w = &patch_words_[index * words_per_patch_];
+    switch (words_per_patch_) {
+      case 1:
+        w[0] = static_cast<uint32_t>(v.lit | v.dark << 16);
+        break;
+      case 2:
+        w[0] = static_cast<uint32_t>(v.lit);
+        w[1] = static_cast<uint32_t>(v.dark);
+        break;
+      default:
+        w[0] = static_cast<uint32_t>(v.lit);
+        w[1] = static_cast<uint32_t>(v.lit >> 32);
+        w[2] = static_cast<uint32_t>(v.dark);
+        w[3] = static_cast<uint32_t>(v.dark >> 32);
+    }
+  }
+
   // A triangle's nu x nv patches over the parallelogram spanned by the edges
   // from corner `origin`, row-major from patch number `offset`.
   struct TrianglePatches {
