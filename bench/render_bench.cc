@@ -1,10 +1,12 @@
 // Renderer throughput on the default apartment at 640x480 from inside the
-// living room: frames per second for GT-only, `fast` and `quality`, and rays
-// per second over all ray kinds.
+// living room: frames per second for GT-only, `fast` and `quality`, rays per
+// second over all ray kinds, and each preset's CPU time per frame as a
+// multiple of its backend's GT-only pass in the same run.
 #include <benchmark/benchmark.h>
 #include <time.h>
 
 #include <algorithm>
+#include <map>
 #include <string>
 
 #include "simslam/core/pose.h"
@@ -36,6 +38,12 @@ SE3d LivingRoomView(const Scene& scene) {
   return LookAt({from.x(), from.y(), 1.2}, {to.x(), to.y(), 0.9});
 }
 
+// CPU seconds per GT-only frame of each backend, once its benchmark has run.
+std::map<std::string, double>& GtOnlyCpuPerFrame() {
+  static std::map<std::string, double> seconds;
+  return seconds;
+}
+
 void RunRender(benchmark::State& state, RenderOptions options, const std::string& backend = "embree") {
   const Scene& scene = DefaultApartment();
   auto renderer = CreateRenderer(backend, scene, options);
@@ -61,6 +69,11 @@ void RunRender(benchmark::State& state, RenderOptions options, const std::string
   // the neighbours, this does not (2 idle cores give ~2 / cpu_s fps).
   state.counters["cpu_ms/frame"] = 1e3 * cpu_per_frame;
   state.counters["rays/px"] = static_cast<double>(rays) / (state.iterations() * camera.width * camera.height);
+  if (options.gt_only) {
+    GtOnlyCpuPerFrame()[backend] = cpu_per_frame;
+  } else if (const auto gt = GtOnlyCpuPerFrame().find(backend); gt != GtOnlyCpuPerFrame().end()) {
+    state.counters["cpu_x_gt_only"] = cpu_per_frame / gt->second;
+  }
 }
 
 void BM_RenderGtOnly(benchmark::State& state) {
