@@ -287,7 +287,8 @@ class EmbreeRenderer final : public Renderer {
   std::string name() const override { return "embree"; }
 
  private:
-  void RenderBlock(const FrameContext& fc, int bx, int by, int x_end, int y_end, BandStats* stats) const;
+  // The packet of the 4x4 block at (bx, by); rows from y_end on are not rendered.
+  void RenderBlock(const FrameContext& fc, int bx, int by, int y_end, BandStats* stats) const;
   // Shades camera sample `sample` of a packet and adds each lane's radiance
   // to `radiance`; `spread` is each lane's pixel-cone angle in radians,
   // `keys` each pixel's stratum key; `normals`, when not null, the normals
@@ -498,7 +499,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
     for (int b = range.begin(); b < range.end(); ++b) {
       const int y0 = b * band, y1 = std::min(y0 + band, height);
       for (int by = y0; by < y1; by += kBlock) {
-        for (int bx = 0; bx < width; bx += kBlock) RenderBlock(fc, bx, by, width, y1, &stats);
+        for (int bx = 0; bx < width; bx += kBlock) RenderBlock(fc, bx, by, y1, &stats);
       }
     }
     rays += stats.rays;
@@ -509,12 +510,12 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
   frame.back_face_fraction = hits > 0 ? static_cast<float>(static_cast<double>(back_face_hits) / hits) : 0.f;
 }
 
-[[gnu::flatten]] void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int x_end,
-                                                  int y_end, BandStats* stats) const {
+[[gnu::flatten]] void EmbreeRenderer::RenderBlock(const FrameContext& fc, int bx, int by, int y_end,
+                                                  BandStats* stats) const {
   const RayTable& table = *fc.rays;
   Frame& frame = *fc.frame;
   const BlockRays& block = block_rays_[static_cast<size_t>(by / kBlock) * blocks_x_ + bx / kBlock];
-  const int columns = std::min(kBlock, x_end - bx), rows = std::min(kBlock, y_end - by);
+  const int columns = std::min(kBlock, table.width - bx), rows = std::min(kBlock, y_end - by);
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 primary;
   int lane_x[kPacket], lane_y[kPacket];
@@ -851,8 +852,7 @@ void EmbreeRenderer::Render(const CameraModel& camera, const SE3d& T_world_camer
         t[i] = st.y();
       }
       const shading::LightSample<Lanes> ls =
-          soft ? shading::SampleLight(light, sp.p, Load(s), Load(t))
-               : shading::SampleLight(light, sp.p, Lanes(0.5f), Lanes(0.5f));
+          shading::SampleLight(light, sp.p, soft ? Load(s) : Lanes(0.5f), soft ? Load(t) : Lanes(0.5f));
       const LaneMask reach =
           wanted_mask && shading::Dot(n_geo, ls.wi) > 0.f && shading::Dot(n, ls.wi) > 0.f &&
           shading::Max(ls.irradiance.x, shading::Max(ls.irradiance.y, ls.irradiance.z)) > 0.f;

@@ -55,14 +55,6 @@ std::vector<uint64_t> EstimateObservedCells(const std::vector<StampedPose>& pose
   return ObservedCells(points, resolution);
 }
 
-double PathLength(const std::vector<StampedPose>& poses) {
-  double length = 0.0;
-  for (size_t i = 1; i < poses.size(); ++i) {
-    length += (poses[i].T_world_camera.translation() - poses[i - 1].T_world_camera.translation()).norm();
-  }
-  return length;
-}
-
 PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& trajectory, const Scene& scene,
                       const CollisionChecker& checker, uint64_t seed) {
   const PairOptions& pair = config.pair;

@@ -14,9 +14,6 @@ namespace simslam::sim_internal {
 std::vector<uint64_t> EstimateObservedCells(const std::vector<StampedPose>& poses, const CameraModel& camera,
                                             const CollisionChecker& checker, int stride, double resolution);
 
-// Path length of the camera positions, in metres.
-double PathLength(const std::vector<StampedPose>& poses);
-
 struct PairChoice {
   std::vector<StampedPose> first, second;
   TrajectorySummary first_summary, second_summary;

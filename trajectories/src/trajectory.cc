@@ -235,11 +235,11 @@ void Summarise(const std::vector<StampedPose>& poses, const CollisionChecker& ch
   }
   if (poses.empty()) return;
   summary->duration_s = NsToSeconds(poses.back().t_ns - poses.front().t_ns);
+  summary->length_m = PathLength(poses);
   double previous_speed = std::numeric_limits<double>::quiet_NaN();
   for (size_t i = 0; i + 1 < poses.size(); ++i) {
     const double step =
         (poses[i + 1].T_world_camera.translation() - poses[i].T_world_camera.translation()).norm();
-    summary->length_m += step;
     const double dt = NsToSeconds(poses[i + 1].t_ns - poses[i].t_ns);
     if (dt <= 0.0) continue;  // duplicate stamps in a TUM file
     const double speed = step / dt;
@@ -412,6 +412,14 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
     summary->rooms_visited = std::move(rooms_visited);
   }
   return poses;
+}
+
+double PathLength(const std::vector<StampedPose>& poses) {
+  double length = 0.0;
+  for (size_t i = 1; i < poses.size(); ++i) {
+    length += (poses[i].T_world_camera.translation() - poses[i - 1].T_world_camera.translation()).norm();
+  }
+  return length;
 }
 
 SE3d TrajectoryPoseAt(const std::vector<StampedPose>& poses, int64_t t_ns) {

@@ -101,4 +101,7 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
 // effects that need poses between frames: exposure and readout intervals.
 SE3d TrajectoryPoseAt(const std::vector<StampedPose>& poses, int64_t t_ns);
 
+// Path length of the camera positions, in metres.
+double PathLength(const std::vector<StampedPose>& poses);
+
 }  // namespace simslam
