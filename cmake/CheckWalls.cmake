@@ -1,0 +1,31 @@
+# The harness's walls (DESIGN.md): the systems under test (slam, depth,
+# explore) must not reach the ground truth through any link, direct or
+# transitive. Checked at configure time so a forbidden link fails the build.
+function(simslam_collect_links target out)
+  set(seen ${${out}})
+  get_target_property(links ${target} INTERFACE_LINK_LIBRARIES)
+  get_target_property(private ${target} LINK_LIBRARIES)
+  foreach(dep IN LISTS links private)
+    if(dep MATCHES "^simslam_" AND TARGET ${dep} AND NOT dep IN_LIST seen)
+      list(APPEND seen ${dep})
+      set(${out} ${seen})
+      simslam_collect_links(${dep} ${out})
+      set(seen ${${out}})
+    endif()
+  endforeach()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+
+foreach(under_test slam depth explore)
+  if(NOT TARGET simslam_${under_test})
+    continue()
+  endif()
+  set(reached "")
+  simslam_collect_links(simslam_${under_test} reached)
+  foreach(truth scenes renderer trajectories sim eval)
+    if(simslam_${truth} IN_LIST reached)
+      message(FATAL_ERROR "simslam_${under_test} links simslam_${truth}: the system under test must see "
+                          "sensor data only (DESIGN.md, walls)")
+    endif()
+  endforeach()
+endforeach()
