@@ -963,4 +963,8 @@ OccupancyGrid SlamSystem::BuildGrid(double floor_z) const {
   return impl_->dense.BuildGrid(impl_->final_poses, floor_z);
 }
 
+std::shared_ptr<const OccupancyGrid> SlamSystem::LiveGrid() const {
+  return std::make_shared<const OccupancyGrid>();
+}
+
 }  // namespace simslam

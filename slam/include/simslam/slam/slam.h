@@ -85,6 +85,17 @@ class SlamSystem {
   // the camera height was given, else at `floor_z`).
   PlyData BuildMap() const;
   OccupancyGrid BuildGrid(double floor_z) const;
+  // The occupancy grid of the map so far, for a policy that reads it every
+  // step: after each keyframe's mapping (local BA, loop closure) the new
+  // keyframe is ray cast into a log-odds grid and every keyframe whose pose
+  // moved is re-integrated under its new pose (DenseMap::UpdateLiveGrid).
+  // Floor at z = 0, so it needs the camera height. An immutable snapshot,
+  // O(1) to get and safe to read from any thread while tracking goes on; a
+  // new pointer means a new map. Empty (0 x 0) until the first keyframe is
+  // mapped; with the mapping thread it lags by the keyframes still queued.
+  // After Finish it equals BuildGrid(0.0) on every cell of the world (the
+  // live grid spans more cells, unknown outside BuildGrid's).
+  std::shared_ptr<const OccupancyGrid> LiveGrid() const;
 
  private:
   struct Impl;
