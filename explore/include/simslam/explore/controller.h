@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -32,14 +33,14 @@ struct ControllerOptions {
   double max_omega_radps = 1.0;
   // Heading errors beyond this are turned away in place (v = 0): a
   // differential drive should not sweep a wide arc past obstacles.
-  double rotate_in_place_rad = 60.0 * 3.14159265358979323846 / 180.0;
+  double rotate_in_place_rad = 60.0 * std::numbers::pi / 180.0;
   // Gain from heading error to omega (clamped by max_omega_radps).
   double heading_gain = 2.0;
   // Within this distance of the path's end the goal counts as reached.
   double goal_tolerance_m = 0.3;
   // The discrete action space (Habitat's): forward step and turn angle.
   double forward_step_m = 0.25;
-  double turn_step_rad = 10.0 * 3.14159265358979323846 / 180.0;
+  double turn_step_rad = 10.0 * std::numbers::pi / 180.0;
 
   bool IsValid(std::string* why) const;
 };

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "simslam/core/grid.h"
-#include "simslam/explore/costmap.h"
 #include "simslam/explore/planner.h"
 
 namespace simslam {
@@ -49,14 +48,14 @@ bool IsFrontierCell(const OccupancyGrid& grid, int x, int y, int neighbourhood);
 
 // Wavefront frontier detection: a breadth-first search from `robot_cell`
 // through free cells (8-connected) visits the reachable free space; its
-// frontier cells are clustered 8-connected. Without costs (`field` null) the
-// goal is the cluster's cell nearest its centroid and the utility counts only
-// the gain. With a costmap and distance field, a goal must be reachable there
-// and the frontier is dropped otherwise; sorted by decreasing utility. A robot
-// cell that is not free starts the search from the nearest free cell within
+// frontier cells are clustered 8-connected. Without a distance field the goal
+// is the cluster's cell nearest its centroid and the utility counts only the
+// gain. With the planner's field (from the robot, on the inflated costmap) a
+// goal must be reachable in it, the frontier is dropped otherwise, and the
+// path cost is the field's. Sorted by decreasing utility. A robot cell that is
+// not free starts the search from the nearest free cell within
 // `goal_search_radius_m`.
 std::vector<Frontier> FindFrontiers(const OccupancyGrid& grid, const Eigen::Vector2i& robot_cell,
-                                    const FrontierOptions& options, const Costmap* costmap = nullptr,
-                                    const DistanceField* field = nullptr);
+                                    const FrontierOptions& options, const DistanceField* field = nullptr);
 
 }  // namespace simslam
