@@ -11,9 +11,9 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <iterator>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -235,9 +235,10 @@ bool SameCamera(const CameraModel& a, const CameraModel& b) {
          a.cy == b.cy && a.distortion == b.distortion && a.coeffs == b.coeffs;
 }
 
-// Bresenham's line from (x0, y0) to (x1, y1) in cells, every cell visited once.
+// Bresenham's line from (x0, y0) to (x1, y1) in cells, both ends included,
+// every cell visited once.
 template <typename Visit>
-void TraceLine(int x0, int y0, int x1, int y1, bool include_end, Visit visit) {
+void TraceLine(int x0, int y0, int x1, int y1, Visit visit) {
   const int dx = std::abs(x1 - x0), sx = x0 < x1 ? 1 : -1;
   const int dy = -std::abs(y1 - y0), sy = y0 < y1 ? 1 : -1;
   int err = dx + dy;
@@ -253,8 +254,195 @@ void TraceLine(int x0, int y0, int x1, int y1, bool include_end, Visit visit) {
       y0 += sy;
     }
   }
-  if (include_end) visit(x1, y1);
+  visit(x1, y1);
 }
+
+// A cell of the one lattice all grids share, (floor(x / res), floor(y / res)):
+// the live grid and BuildGrid's index the same cells whatever their origins.
+using Cell = Eigen::Array2i;
+
+Cell CellOf(const Eigen::Array2d& p_world, double res) {
+  const Eigen::Array2d cell = (p_world / res).floor();
+  // Cells are int32; a map 50,000 km across comes from a broken pose.
+  constexpr double kMaxCell = 1 << 30;
+  SIMSLAM_CHECK(cell.allFinite() && cell.abs().maxCoeff() < kMaxCell);
+  return cell.cast<int>();
+}
+
+int CellsOf(double metres, double res) { return static_cast<int>(std::ceil(metres / res)); }
+
+// When the robot leaves the live grid, it grows by this much beyond what the
+// keyframe needs on each side that is too small: a 20 m apartment then takes
+// a handful of reallocations, each a copy of a few hundred kB.
+constexpr double kLiveGridGrowthM = 2.0;
+
+// Log-odds in hundredths, as integers so that sums are exact: adding and
+// removing keyframes' evidence in any order gives the same grid, which is
+// what lets the live grid re-integrate moved keyframes and still equal
+// BuildGrid. A hit is p = 0.7 and a miss p = 0.4 (OctoMap's sensor model),
+// so an obstacle seen by one keyframe stays occupied until three more
+// keyframes see through its cell. Sums are not clamped: clamping after each
+// update depends on the order of the updates and cannot be undone when a
+// keyframe moves, and in a static scene evidence only accumulates (a moved
+// keyframe's old evidence is taken out, not outvoted).
+constexpr int32_t kHitLogOdds = 85;
+constexpr int32_t kMissLogOdds = -40;
+
+// What one keyframe says about the grid: each cell once, occupied (one of
+// its obstacle points lies in it) or else free (one of its rays crosses
+// it), as runs of equal cells along rows (a few hundred runs where the cells
+// would be thousands).
+struct Footprint {
+  struct Run {
+    int32_t x = 0, y = 0;  // first cell
+    int32_t length = 0;
+    bool occupied = false;
+  };
+  std::vector<Run> runs;
+  Cell first = Cell::Zero(), last = Cell::Zero();  // cells of the camera and every point
+  Eigen::Array2d lo = Eigen::Array2d::Zero(), hi = Eigen::Array2d::Zero();  // the same in metres
+};
+
+// The rules of DenseMap::BuildGrid (dense_map.h) for one keyframe's points
+// under one pose.
+Footprint ComputeFootprint(const std::vector<Eigen::Vector3f>& p_camera,
+                           const Eigen::Matrix3d& R_world_camera, const Eigen::Vector3d& t_world_camera,
+                           double res, double floor_z, const DenseMapOptions& options) {
+  Footprint footprint;
+  const Eigen::Vector3d& camera = t_world_camera;
+  std::vector<Eigen::Vector3d> p_world(p_camera.size());
+  footprint.lo = footprint.hi = camera.head<2>().array();
+  for (size_t i = 0; i < p_camera.size(); ++i) {
+    p_world[i] = R_world_camera * p_camera[i].cast<double>() + t_world_camera;
+    footprint.lo = footprint.lo.min(p_world[i].head<2>().array());
+    footprint.hi = footprint.hi.max(p_world[i].head<2>().array());
+  }
+  footprint.first = CellOf(footprint.lo, res);
+  footprint.last = CellOf(footprint.hi, res);
+  const Cell size = footprint.last - footprint.first + 1;
+  // Clamped: a point part way along a ray may round a hair outside the box.
+  const auto local_index = [&](const Eigen::Vector3d& p) {
+    const Cell local = (CellOf(p.head<2>().array(), res) - footprint.first).max(0).min(size - 1);
+    return static_cast<size_t>(local.y()) * size.x() + local.x();
+  };
+
+  // Thousands of points share a few hundred end cells, so only distinct
+  // rays are traced. Occupied wins within the keyframe, so an obstacle's own
+  // ray may as well run into its cell.
+  constexpr uint8_t kFree = 1, kOccupied = 2;
+  const size_t cells = static_cast<size_t>(size.x()) * size.y();
+  std::vector<uint8_t> mark(cells, 0), ray_seen(cells, 0);
+  std::vector<std::pair<size_t, size_t>> rays;  // (start, end) local indices
+  const size_t camera_index = local_index(camera);
+  const double band_lo = floor_z + options.obstacle_min_height;
+  const double band_hi = floor_z + options.obstacle_max_height;
+  for (const Eigen::Vector3d& p : p_world) {
+    if (p.z() >= band_lo && p.z() <= band_hi) mark[local_index(p)] = kOccupied;
+    // Only the part of the ray at or below the top of the band says that
+    // the space an obstacle would take is empty; above it (towards a
+    // ceiling, say) the ray passes over whatever stands there.
+    if (camera.z() > band_hi && p.z() > band_hi) continue;
+    double t_end = 1.0;
+    if (p.z() > band_hi) t_end = (band_hi - camera.z()) / (p.z() - camera.z());
+    const size_t end = local_index(camera + t_end * (p - camera));
+    if (camera.z() > band_hi) {
+      // Seen from above the band: the ray enters it part way.
+      const double t_start = (camera.z() - band_hi) / (camera.z() - p.z());
+      rays.emplace_back(local_index(camera + t_start * (p - camera)), end);
+    } else if (!ray_seen[end]) {
+      ray_seen[end] = 1;
+      rays.emplace_back(camera_index, end);
+    }
+  }
+  if (camera.z() > band_hi) {
+    std::sort(rays.begin(), rays.end());
+    rays.erase(std::unique(rays.begin(), rays.end()), rays.end());
+  }
+  const auto x_of = [&](size_t i) { return static_cast<int>(i % size.x()); };
+  const auto y_of = [&](size_t i) { return static_cast<int>(i / size.x()); };
+  for (const auto& [start, end] : rays) {
+    TraceLine(x_of(start), y_of(start), x_of(end), y_of(end), [&](int x, int y) {
+      uint8_t& m = mark[static_cast<size_t>(y) * size.x() + x];
+      m = std::max(m, kFree);
+    });
+  }
+  for (int y = 0; y < size.y(); ++y) {
+    const uint8_t* row = &mark[static_cast<size_t>(y) * size.x()];
+    for (int x = 0; x < size.x();) {
+      int end = x + 1;
+      while (end < size.x() && row[end] == row[x]) ++end;
+      if (row[x] != 0) {
+        footprint.runs.push_back(
+            {footprint.first.x() + x, footprint.first.y() + y, end - x, row[x] == kOccupied});
+      }
+      x = end;
+    }
+  }
+  return footprint;
+}
+
+// Summed log-odds over a box of cells that only grows.
+class LogOddsGrid {
+ public:
+  // Grows to hold cells [first, last] exactly.
+  void Cover(const Cell& first, const Cell& last) { Grow(first, last, 0); }
+
+  // Grows, when cells [first, last] are not all inside, to hold them and
+  // `margin` more cells on each side that was too small.
+  void Grow(const Cell& first, const Cell& last, int margin) {
+    if (!log_odds_.empty() && (first >= first_).all() && (last <= last_).all()) return;
+    Cell new_first = first - margin, new_last = last + margin;
+    if (!log_odds_.empty()) {
+      new_first = (first >= first_).select(first_, new_first);
+      new_last = (last <= last_).select(last_, new_last);
+    }
+    const Cell size = new_last - new_first + 1;
+    // Cell indices are int32 along the way; a grid that large would not fit in memory anyway.
+    SIMSLAM_CHECK(static_cast<double>(size.x()) * size.y() < std::numeric_limits<int32_t>::max());
+    std::vector<int32_t> grown(static_cast<size_t>(size.x()) * size.y(), 0);
+    for (int y = first_.y(); !log_odds_.empty() && y <= last_.y(); ++y) {
+      std::copy_n(&log_odds_[Index(first_.x(), y)], last_.x() - first_.x() + 1,
+                  &grown[static_cast<size_t>(y - new_first.y()) * size.x() + (first_.x() - new_first.x())]);
+    }
+    log_odds_ = std::move(grown);
+    first_ = new_first;
+    last_ = new_last;
+  }
+
+  // Adds (sign +1) or takes out (-1) a keyframe's evidence; its cells must
+  // be covered.
+  void Add(const Footprint& footprint, int sign) {
+    SIMSLAM_CHECK((footprint.first >= first_).all() && (footprint.last <= last_).all());
+    for (const Footprint::Run& run : footprint.runs) {
+      const int32_t delta = sign * (run.occupied ? kHitLogOdds : kMissLogOdds);
+      int32_t* cell = &log_odds_[Index(run.x, run.y)];
+      for (int32_t i = 0; i < run.length; ++i) cell[i] += delta;
+    }
+  }
+
+  // Occupied above 0, free below, unknown at 0 (never seen, or as much
+  // evidence one way as the other); empty before anything was added.
+  OccupancyGrid Threshold(double res) const {
+    if (log_odds_.empty()) return OccupancyGrid(0, 0, res, Eigen::Vector2d::Zero());
+    const Cell size = last_ - first_ + 1;
+    OccupancyGrid grid(size.x(), size.y(), res, (first_.cast<double>() * res).matrix());
+    for (size_t i = 0; i < log_odds_.size(); ++i) {
+      const int32_t l = log_odds_[i];
+      grid.cells[i] = l > 0   ? OccupancyGrid::kOccupied
+                      : l < 0 ? OccupancyGrid::kFree
+                              : OccupancyGrid::kUnknown;
+    }
+    return grid;
+  }
+
+ private:
+  size_t Index(int x, int y) const {
+    return static_cast<size_t>(y - first_.y()) * (last_.x() - first_.x() + 1) + (x - first_.x());
+  }
+
+  Cell first_ = Cell::Zero(), last_ = Cell::Zero();
+  std::vector<int32_t> log_odds_;
+};
 
 }  // namespace
 
@@ -284,9 +472,11 @@ struct DenseMap::Impl {
     std::vector<Eigen::Vector3f> p_camera;
     std::vector<Rgb> colors;
     Eigen::AlignedBox3f bounds_camera;  // of p_camera: world bounds without a pass over the points
+    uint64_t generation = 0;            // which AddKeyframe call made it, to tell a re-added keyframe
   };
   // A keyframe with its pose, for the builds.
   struct Posed {
+    int id = 0;
     const Keyframe* keyframe = nullptr;
     Eigen::Matrix3d R_world_camera;
     Eigen::Vector3d t_world_camera;
@@ -315,13 +505,31 @@ struct DenseMap::Impl {
     for (const auto& [id, keyframe] : keyframes) {
       const auto pose = T_world_keyframe.find(id);
       if (pose == T_world_keyframe.end()) continue;
-      posed.push_back({&keyframe, pose->second.rotation(), pose->second.translation()});
+      posed.push_back({id, &keyframe, pose->second.rotation(), pose->second.translation()});
     }
     return posed;
   }
 
+  // The live grid: the summed evidence of the keyframes as last integrated,
+  // and the pose and points each was integrated with.
+  struct Live {
+    struct Integrated {
+      uint64_t generation = 0;
+      Eigen::Matrix3d R_world_camera;
+      Eigen::Vector3d t_world_camera;
+      Footprint footprint;  // to take the keyframe out again without recomputing it
+    };
+    double floor_z = std::numeric_limits<double>::quiet_NaN();
+    LogOddsGrid log_odds;
+    std::map<int, Integrated> integrated;
+    std::mutex snapshot_mutex;
+    std::shared_ptr<const OccupancyGrid> snapshot;
+  };
+
   DenseMapOptions options;
   std::map<int, Keyframe> keyframes;
+  uint64_t added = 0;  // AddKeyframe calls
+  Live live;
   // Rays (z = 1) of the pixels on the stride grid, for the last camera seen:
   // distorted models invert their distortion iteratively, per pixel, and a
   // SLAM run feeds one camera throughout. NaN marks pixels without a forward
@@ -334,6 +542,8 @@ DenseMap::DenseMap(const DenseMapOptions& options) : impl_(std::make_unique<Impl
   std::string why;
   if (!options.IsValid(&why)) throw InputError("map." + why);
   impl_->options = options;
+  impl_->live.snapshot =
+      std::make_shared<const OccupancyGrid>(0, 0, options.grid_resolution, Eigen::Vector2d::Zero());
 }
 
 DenseMap::~DenseMap() = default;
@@ -386,7 +596,8 @@ void DenseMap::AddKeyframe(int keyframe_id, const ImageF32& depth_z_m, const Ima
   Cloud cloud = VoxelFilter(PointList{p_camera, colors}, bounds, options.voxel_size);
   Eigen::AlignedBox3f filtered_bounds;
   for (const Eigen::Vector3f& p : cloud.positions) filtered_bounds.extend(p);
-  impl_->keyframes[keyframe_id] = {std::move(cloud.positions), std::move(cloud.colors), filtered_bounds};
+  impl_->keyframes[keyframe_id] = {std::move(cloud.positions), std::move(cloud.colors), filtered_bounds,
+                                   ++impl_->added};
 }
 
 size_t DenseMap::keyframe_count() const { return impl_->keyframes.size(); }
@@ -424,128 +635,83 @@ OccupancyGrid DenseMap::BuildGrid(const std::map<int, SE3d>& T_world_keyframe, d
   SIMSLAM_CHECK(std::isfinite(floor_z));
   const std::vector<Impl::Posed> posed = impl_->WithPoses(T_world_keyframe);
   if (posed.empty()) return OccupancyGrid(0, 0, res, Eigen::Vector2d::Zero());
-  const auto to_world = [](const Impl::Posed& kf, const Eigen::Vector3f& p_camera) -> Eigen::Vector3d {
-    return kf.R_world_camera * p_camera.cast<double>() + kf.t_world_camera;
-  };
-
-  // Exact bounds of every camera and point, per keyframe and in all: the
-  // margin is measured from what was observed, and no ray leaves the grid.
-  std::vector<Eigen::Array2d> lo(posed.size()), hi(posed.size());
+  std::vector<Footprint> footprints(posed.size());
   tbb::parallel_for(size_t{0}, posed.size(), [&](size_t k) {
-    lo[k] = hi[k] = posed[k].t_world_camera.head<2>().array();
-    for (const Eigen::Vector3f& p_camera : posed[k].keyframe->p_camera) {
-      const Eigen::Array2d p_world = to_world(posed[k], p_camera).head<2>().array();
-      lo[k] = lo[k].min(p_world);
-      hi[k] = hi[k].max(p_world);
-    }
+    footprints[k] = ComputeFootprint(posed[k].keyframe->p_camera, posed[k].R_world_camera,
+                                     posed[k].t_world_camera, res, floor_z, options);
   });
-  Eigen::Array2d lo_all = lo[0], hi_all = hi[0];
-  for (size_t k = 1; k < posed.size(); ++k) {
-    lo_all = lo_all.min(lo[k]);
-    hi_all = hi_all.max(hi[k]);
+  // The margin is measured from what was observed (cameras and points).
+  Eigen::Array2d lo_all = footprints[0].lo, hi_all = footprints[0].hi;
+  for (const Footprint& footprint : footprints) {
+    lo_all = lo_all.min(footprint.lo);
+    hi_all = hi_all.max(footprint.hi);
   }
-  SIMSLAM_CHECK(lo_all.allFinite() && hi_all.allFinite());
-  // The origin snaps to a multiple of the resolution, as the GT grid's does,
-  // so that cells of the two grids coincide when they are compared.
-  const Eigen::Array2d origin = ((lo_all - options.grid_margin) / res).floor() * res;
-  const Eigen::Array2d extent = ((hi_all + options.grid_margin - origin) / res).floor() + 1.0;
-  // Ray keys hold cell indices in 31 bits; a grid that large would not fit in memory anyway.
-  SIMSLAM_CHECK(extent.prod() < static_cast<double>(std::numeric_limits<int32_t>::max()));
-  OccupancyGrid grid(static_cast<int>(extent.x()), static_cast<int>(extent.y()), res, origin.matrix());
-  const int width = grid.width, height = grid.height;
-  // Clamped: rounding must not put a point of the bounds outside them.
-  const auto cell_of = [&](const Eigen::Vector3d& p_world) -> Eigen::Array2i {
-    return {std::clamp(static_cast<int>(std::floor((p_world.x() - origin.x()) / res)), 0, width - 1),
-            std::clamp(static_cast<int>(std::floor((p_world.y() - origin.y()) / res)), 0, height - 1)};
-  };
-  const auto index_of = [width](const Eigen::Array2i& cell) {
-    return static_cast<uint64_t>(cell.y()) * width + cell.x();
-  };
-  const auto ray_key = [](uint64_t start, uint64_t end, bool exclude_end) {
-    return start << 32 | end << 1 | (exclude_end ? 1 : 0);
-  };
+  const Cell first = CellOf(lo_all - options.grid_margin, res);
+  const Cell last = CellOf(hi_all + options.grid_margin, res);
+  LogOddsGrid log_odds;
+  log_odds.Cover(first, last);
+  for (const Footprint& footprint : footprints) log_odds.Add(footprint, +1);
+  return log_odds.Threshold(res);
+}
 
-  // Per keyframe, the distinct rays (start cell, end cell, whether the end
-  // cell stays out) and obstacle cells: thousands of points share a few
-  // hundred end cells, so tracing distinct rays saves most of the work.
-  // Stamps over the keyframe's own cell window find repeats without sorting;
-  // a stamp is the keyframe's index + 1, unique, so windows need no clearing.
-  const double band_lo = floor_z + options.obstacle_min_height;
-  const double band_hi = floor_z + options.obstacle_max_height;
-  struct Stamps {
-    std::vector<uint32_t> ray_end;  // two per cell: end cell included, excluded
-    std::vector<uint32_t> obstacle;
-  };
-  tbb::enumerable_thread_specific<Stamps> thread_stamps;
-  std::vector<std::vector<uint64_t>> rays(posed.size()), obstacles(posed.size());
-  tbb::parallel_for(size_t{0}, posed.size(), [&](size_t k) {
-    const Eigen::Vector3d camera = posed[k].t_world_camera;
-    const auto stamp = static_cast<uint32_t>(k + 1);
-    const Eigen::Array2i window_lo = cell_of(Eigen::Vector3d(lo[k].x(), lo[k].y(), 0.0));
-    const Eigen::Array2i window_hi = cell_of(Eigen::Vector3d(hi[k].x(), hi[k].y(), 0.0));
-    const int window_width = window_hi.x() - window_lo.x() + 1;
-    const size_t window_cells = static_cast<size_t>(window_width) * (window_hi.y() - window_lo.y() + 1);
-    Stamps& stamps = thread_stamps.local();
-    if (stamps.obstacle.size() < window_cells) {
-      stamps.obstacle.resize(window_cells, 0);
-      stamps.ray_end.resize(2 * window_cells, 0);
+int DenseMap::UpdateLiveGrid(const std::map<int, SE3d>& T_world_keyframe, double floor_z) {
+  const DenseMapOptions& options = impl_->options;
+  const double res = options.grid_resolution;
+  SIMSLAM_CHECK(std::isfinite(floor_z));
+  Impl::Live& live = impl_->live;
+  if (floor_z != live.floor_z) {
+    // The band moved: every keyframe's evidence changes.
+    live.integrated.clear();
+    live.log_odds = LogOddsGrid();
+    live.floor_z = floor_z;
+  }
+  // Keyframes that lost their pose leave the grid; their evidence is exact
+  // integers, so removing it leaves what the others alone would give.
+  bool modified = false;
+  for (auto it = live.integrated.begin(); it != live.integrated.end();) {
+    if (T_world_keyframe.count(it->first) && impl_->keyframes.count(it->first)) {
+      ++it;
+      continue;
     }
-    const auto window_index = [&](const Eigen::Array2i& cell) {
-      const Eigen::Array2i local = (cell - window_lo).max(0).min(window_hi - window_lo);
-      return static_cast<size_t>(local.y()) * window_width + local.x();
-    };
-    const uint64_t camera_cell = index_of(cell_of(camera));
-    std::vector<uint64_t> clipped_start;
-    for (const Eigen::Vector3f& p_camera : posed[k].keyframe->p_camera) {
-      const Eigen::Vector3d p_world = to_world(posed[k], p_camera);
-      const bool obstacle = p_world.z() >= band_lo && p_world.z() <= band_hi;
-      if (obstacle) {
-        const Eigen::Array2i cell = cell_of(p_world);
-        uint32_t& seen = stamps.obstacle[window_index(cell)];
-        if (seen != stamp) obstacles[k].push_back(index_of(cell));
-        seen = stamp;
-      }
-      // Only the part of the ray at or below the top of the band says that
-      // the space an obstacle would take is empty; above it (towards a
-      // ceiling, say) the ray passes over whatever stands there.
-      if (camera.z() > band_hi && p_world.z() > band_hi) continue;
-      double t_end = 1.0;
-      if (p_world.z() > band_hi) t_end = (band_hi - camera.z()) / (p_world.z() - camera.z());
-      const Eigen::Array2i end = cell_of(camera + t_end * (p_world - camera));
-      if (camera.z() > band_hi) {
-        // Seen from above the band: the ray enters it part way.
-        const double t_start = (camera.z() - band_hi) / (camera.z() - p_world.z());
-        const uint64_t start = index_of(cell_of(camera + t_start * (p_world - camera)));
-        clipped_start.push_back(ray_key(start, index_of(end), obstacle));
-        continue;
-      }
-      // Floor points and clipped rays clear their end cell; an obstacle's stays out.
-      uint32_t& seen = stamps.ray_end[2 * window_index(end) + (obstacle ? 1 : 0)];
-      if (seen != stamp) rays[k].push_back(ray_key(camera_cell, index_of(end), obstacle));
-      seen = stamp;
+    live.log_odds.Add(it->second.footprint, -1);
+    it = live.integrated.erase(it);
+    modified = true;
+  }
+  // New keyframes, re-added ones, and those whose pose moved at all (BA and
+  // loop closures move them): anything less would not match BuildGrid.
+  std::vector<Impl::Posed> changed;
+  for (const Impl::Posed& kf : impl_->WithPoses(T_world_keyframe)) {
+    const auto it = live.integrated.find(kf.id);
+    if (it != live.integrated.end() && it->second.generation == kf.keyframe->generation &&
+        it->second.R_world_camera == kf.R_world_camera && it->second.t_world_camera == kf.t_world_camera) {
+      continue;
     }
-    std::sort(clipped_start.begin(), clipped_start.end());
-    std::unique_copy(clipped_start.begin(), clipped_start.end(), std::back_inserter(rays[k]));
+    changed.push_back(kf);
+  }
+  std::vector<Footprint> footprints(changed.size());
+  tbb::parallel_for(size_t{0}, changed.size(), [&](size_t k) {
+    footprints[k] = ComputeFootprint(changed[k].keyframe->p_camera, changed[k].R_world_camera,
+                                     changed[k].t_world_camera, res, floor_z, options);
   });
+  for (size_t k = 0; k < changed.size(); ++k) {
+    const auto [it, added] = live.integrated.try_emplace(changed[k].id);
+    if (!added) live.log_odds.Add(it->second.footprint, -1);
+    live.log_odds.Grow(footprints[k].first, footprints[k].last, CellsOf(kLiveGridGrowthM, res));
+    live.log_odds.Add(footprints[k], +1);
+    it->second = {changed[k].keyframe->generation, changed[k].R_world_camera, changed[k].t_world_camera,
+                  std::move(footprints[k])};
+  }
+  if (modified || !changed.empty()) {
+    auto snapshot = std::make_shared<const OccupancyGrid>(live.log_odds.Threshold(res));
+    std::lock_guard lock(live.snapshot_mutex);
+    live.snapshot = std::move(snapshot);
+  }
+  return static_cast<int>(changed.size());
+}
 
-  // Marks are idempotent and occupied wins at the end, so the order rays are
-  // traced in does not matter.
-  std::vector<uint8_t> free(grid.cells.size(), 0), occupied(grid.cells.size(), 0);
-  for (size_t k = 0; k < posed.size(); ++k) {
-    for (const uint64_t ray : rays[k]) {
-      const auto start = static_cast<int>(ray >> 32);
-      const auto end = static_cast<int>((ray & 0xffffffffu) >> 1);
-      const bool include_end = (ray & 1) == 0;
-      TraceLine(start % width, start / width, end % width, end / width, include_end,
-                [&](int x, int y) { free[static_cast<size_t>(y) * width + x] = 1; });
-    }
-    for (const uint64_t cell : obstacles[k]) occupied[cell] = 1;
-  }
-  for (size_t i = 0; i < grid.cells.size(); ++i) {
-    grid.cells[i] =
-        occupied[i] ? OccupancyGrid::kOccupied : (free[i] ? OccupancyGrid::kFree : OccupancyGrid::kUnknown);
-  }
-  return grid;
+std::shared_ptr<const OccupancyGrid> DenseMap::LiveGrid() const {
+  std::lock_guard lock(impl_->live.snapshot_mutex);
+  return impl_->live.snapshot;
 }
 
 }  // namespace simslam

@@ -663,10 +663,22 @@ struct SlamSystem::Impl {
       place.Add(job.id, descriptors);
     }
     const Clock::time_point t2 = Clock::now();
+    // Local BA and loop closure have moved keyframes: the live grid takes
+    // the new keyframe and re-integrates the moved ones. The dense map is
+    // the mapping's alone, so only the poses are read under the lock.
+    std::map<int, SE3d> T_world_keyframe;
+    {
+      std::lock_guard lock(mutex);
+      for (const auto& k : keyframes)
+        T_world_keyframe.emplace_hint(T_world_keyframe.end(), k->id, k->T_world_camera);
+    }
+    dense.UpdateLiveGrid(T_world_keyframe, /*floor_z=*/0.0);
+    const Clock::time_point t3 = Clock::now();
     std::lock_guard times_lock(times_mutex);
     mapping_times.local_ba.push_back(Ms(t0, t1));
     mapping_times.loop_detection.push_back(Ms(t1, t2) - optimization_ms);
     if (optimization_ms > 0.0) mapping_times.optimization.push_back(optimization_ms);
+    mapping_times.live_grid.push_back(Ms(t2, t3));
   }
 
   void LocalBundleAdjustment(int newest) {
@@ -890,6 +902,7 @@ struct SlamSystem::Impl {
     s.times.local_ba = mapping_times.local_ba;
     s.times.loop_detection = mapping_times.loop_detection;
     s.times.optimization = mapping_times.optimization;
+    s.times.live_grid = mapping_times.live_grid;
     for (const auto& k : keyframes) final_poses[k->id] = k->T_world_camera;
     return s;
   }
@@ -937,7 +950,7 @@ struct SlamSystem::Impl {
   bool stop = false;
   std::thread mapper;
   std::mutex times_mutex;
-  SlamStageTimes mapping_times;  // local BA, loop detection, optimisation
+  SlamStageTimes mapping_times;  // local BA, loop detection, optimisation, live grid
 
   std::map<int, SE3d> final_poses;  // set by Finish for the dense outputs
 };
@@ -963,8 +976,6 @@ OccupancyGrid SlamSystem::BuildGrid(double floor_z) const {
   return impl_->dense.BuildGrid(impl_->final_poses, floor_z);
 }
 
-std::shared_ptr<const OccupancyGrid> SlamSystem::LiveGrid() const {
-  return std::make_shared<const OccupancyGrid>();
-}
+std::shared_ptr<const OccupancyGrid> SlamSystem::LiveGrid() const { return impl_->dense.LiveGrid(); }
 
 }  // namespace simslam

@@ -61,17 +61,36 @@ class DenseMap {
   // Ordered by voxel coordinates (x, y, z), so that the result is
   // byte-identical whatever the threads or the insertion order.
   PlyData BuildCloud(const std::map<int, SE3d>& T_world_keyframe) const;
-  // Occupancy grid: for each keyframe, rays from the camera's (x, y) to every
-  // stored point's (x, y) mark cells free (Bresenham), points in the
-  // obstacle band mark their cell occupied (occupied wins over free); other
-  // cells stay unknown. An obstacle's ray stops short of its cell; a point
-  // below the band (floor) frees its cell; a ray above the band's top
+  // Occupancy grid. Each keyframe gives each cell at most one piece of
+  // evidence: rays from the camera's (x, y) to every stored point's (x, y)
+  // (Bresenham) mark the cells they cross free, and points in the obstacle
+  // band mark their cell occupied (occupied wins within the keyframe). A
+  // point below the band (floor) frees its cell; a ray above the band's top
   // (towards a ceiling) frees cells only up to where it crosses the top, and
   // one from a camera above the band only from where it enters it.
+  // Evidence is summed over the keyframes as log-odds (a hit +0.85, a miss
+  // -0.40, OctoMap's p = 0.7 and 0.4, exact in hundredths, unclamped so that
+  // the sum does not depend on order and a keyframe's part can be taken
+  // out): a cell is occupied above 0, free below, unknown at 0 (never seen).
   // The grid spans the cameras and points plus grid_margin, its origin
   // snapped to a multiple of grid_resolution (as the GT grid's); it is
   // empty (0 x 0) when no keyframe has a pose. Deterministic.
   OccupancyGrid BuildGrid(const std::map<int, SE3d>& T_world_keyframe, double floor_z) const;
+
+  // The live grid, kept up to date by the mapping: integrates the keyframes
+  // that are new, re-added or whose pose changed since the last call (each
+  // keyframe's last evidence is stored, as runs of cells, and taken out
+  // first), and takes out those no longer in the map or the poses. Returns
+  // how many keyframes it (re-)integrated. A new floor_z re-integrates all.
+  // Afterwards the live grid's cells equal BuildGrid's for the same poses
+  // and floor, cell for cell in world position (it spans more cells, all
+  // unknown outside BuildGrid's). It grows, by 2 m beyond what a keyframe
+  // needs, when a keyframe reaches past it, and never shrinks.
+  int UpdateLiveGrid(const std::map<int, SE3d>& T_world_keyframe, double floor_z);
+  // The grid as of the last UpdateLiveGrid: an immutable snapshot, O(1),
+  // safe to call from any thread while another updates (0 x 0 before the
+  // first update). Its origin is on BuildGrid's lattice of cells.
+  std::shared_ptr<const OccupancyGrid> LiveGrid() const;
 
  private:
   struct Impl;

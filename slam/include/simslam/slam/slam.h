@@ -48,7 +48,7 @@ struct SlamKeyframe {
 
 // Milliseconds per call of each stage, in call order.
 struct SlamStageTimes {
-  std::vector<double> features, tracking, local_ba, loop_detection, optimization;
+  std::vector<double> features, tracking, local_ba, loop_detection, optimization, live_grid;
 };
 
 struct SlamSummary {
