@@ -11,5 +11,6 @@ void RegisterGenerateCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
 void RegisterSlamCommand(CLI::App& app);
+void RegisterExploreCommand(CLI::App& app);
 
 }  // namespace simslam::cli
