@@ -187,7 +187,8 @@ FileRecord WriteCalibration(const std::string& path, const GenerateConfig& confi
   if (sensor.depth_enabled()) {
     y += "depth_sensor_kind: depth_z  # depth_sensor/<t>.png: the depth sensor model's output, same scale\n";
   }
-  y += "camera_height: " + FormatNumber(info.camera_height) + "  # m, mean camera height above the floor\n";
+  y += "camera_height: " + FormatNumber(info.camera_height) +
+       "  # m, nominal camera height above the floor (configured, not measured)\n";
   y += "floor_z: " + FormatNumber(info.floor_z) + "\n";
   // eval's view metric treats points farther than max_range (Euclidean)
   // as unseen. The sensor model cuts depth_z at max_depth, and every point

@@ -56,7 +56,7 @@ FileRecords WriteTextFiles(const std::string& seq_dir, const std::vector<Stamped
                            const FrameLayout& layout);
 
 struct CalibrationInfo {
-  double camera_height = 0.0;  // mean camera height above the floor
+  double camera_height = 0.0;  // the configured (nominal) camera height above the floor, never the GT's
   double floor_z = 0.0;
 };
 FileRecord WriteCalibration(const std::string& path, const GenerateConfig& config,

@@ -102,6 +102,7 @@ struct Sequence {
   std::vector<uint8_t> in_cloud;                        // frames already voxelized into `cloud`
   VoxelCloud cloud;
   size_t gt_points = 0;
+  double nominal_camera_height = 0.0;  // m above the floor, for calibration.yaml
 
   explicit Sequence(double voxel) : cloud(voxel) {}
 };
@@ -117,6 +118,22 @@ struct Run {
   bool stopped = false;
   bool shard_only = false;
 };
+
+// The camera's height above the floor as configured (what a real robot's
+// description gives) for calibration.yaml. The SLAM places its first pose
+// with it, so it must not come from the GT poses: their mean knows the
+// shake, the wobble and every floor the path crosses. Tours and the robot
+// put the camera at camera_height; a scripted free or hand-held path starts
+// at its first waypoint's height above the floor under it; a TUM path has
+// no height of its own, so camera_height stands for it.
+double NominalCameraHeight(const TrajectoryOptions& trajectory, const CollisionChecker& checker,
+                           double floor_z) {
+  if (trajectory.type == TrajectoryType::kWaypoints && trajectory.motion != MotionModel::kRobot) {
+    const Eigen::Vector3d& start = trajectory.waypoints.front();
+    return start.z() - checker.FloorHeight(start).value_or(floor_z);
+  }
+  return trajectory.camera_height;
+}
 
 void PrepareSequence(Run& run, Sequence& seq, std::vector<StampedPose> poses, const Scene& scene) {
   seq.poses = std::move(poses);
@@ -472,9 +489,7 @@ void FinalizeSequence(Run& run, const SceneData& scene, Sequence& seq, uint64_t 
   FileRecords known = WriteTextFiles(seq.dir, seq.poses, run.layout);
   CalibrationInfo info;
   info.floor_z = scene.floor_z;
-  for (const StampedPose& p : seq.poses)
-    info.camera_height += p.T_world_camera.translation().z() - scene.floor_z;
-  info.camera_height /= static_cast<double>(seq.poses.size());
+  info.camera_height = seq.nominal_camera_height;
   known["calibration.yaml"] = WriteCalibration(Join(seq.dir, "calibration.yaml"), config, seq.sensor, info);
   for (const auto& records : seq.frame_files) {
     SIMSLAM_CHECK(records.has_value());
@@ -599,6 +614,8 @@ void RunSet(Run& run, const std::string& dir, uint64_t set_seed, uint64_t scene_
     seq->dir = config.pair.enabled ? Join(dir, kSequenceNames[k]) : dir;
     seq->label = seq->dir;
     seq->seed = Rng(set_seed).Fork(kSequenceStream + k).NextU64();
+    const TrajectoryOptions& seq_trajectory = k == 1 && config.pair.second ? *config.pair.second : trajectory;
+    seq->nominal_camera_height = NominalCameraHeight(seq_trajectory, *scene.checker, scene.floor_z);
     PrepareSequence(run, *seq, std::move(poses[k]), scene.scene);
     seqs.push_back(std::move(seq));
   }

@@ -1,15 +1,18 @@
 // End-to-end tests of `simslam generate` on a 30-frame 80x60 sequence: the
 // dataset layout parses, depth and clouds land on the mesh, the grid's
 // occupied cells are walls, and runs are byte-identical whether whole,
-// resumed after a stop, or sharded and merged.
+// resumed after a stop, or sharded and merged; calibration.yaml's camera height
+// is the configured one.
 #include "simslam/sim/generate.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
@@ -379,6 +382,40 @@ TEST_F(GenerateTest, ForceWritesIntoAForeignFolderAndKeepsItsOtherFiles) {
   EXPECT_EQ(ReadFileBytes(out + "/notes.txt"), "mine");
   fs::remove(out + "/notes.txt");
   EXPECT_THAT(Differences(*reference_, out), IsEmpty());
+}
+
+// calibration.yaml's camera_height was the mean of the GT poses' heights, and
+// the SLAM takes it for its first pose: ground truth leaked into the system
+// under test. It is the configured mount height now, whatever the shake does.
+TEST(GenerateCalibrationTest, CameraHeightIsTheConfiguredOneNotTheGroundTruthMean) {
+  constexpr double kConfiguredHeight = 1.3;  // m
+  // The hand-held shake moves the camera by centimetres: enough that the
+  // old mean could not pass for the configured value.
+  constexpr double kMinHeightSpread = 0.002;  // m
+  TempDir dir;
+  const std::string config_path = WriteConfig(dir,
+                                              "scene: {type: procedural, num_rooms: 1, total_area: 16, "
+                                              "texture_resolution: 32, seed: 4}\n"
+                                              "trajectory: {type: tour, rate_hz: 10, max_speed: 0.6, "
+                                              "camera_height: 1.3, motion: {model: handheld}}\n"
+                                              "camera: {width: 40, height: 30, hfov_deg: 80}\n"
+                                              "renderer: {preset: fast}\n"
+                                              "output: {range: false}\n");
+  ConfigOverrides overrides;
+  overrides.max_frames = 40;
+  const std::string out = dir / "handheld";
+  Generate(LoadGenerateConfig(config_path, overrides), QuietOptions(out));
+  const std::vector<StampedPose> gt = ReadTumTrajectory(out + "/groundtruth.txt");
+  const YAML::Node calib = YAML::LoadFile(out + "/calibration.yaml");
+  const double floor_z = calib["floor_z"].as<double>();
+  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
+  for (const StampedPose& p : gt) {
+    lowest = std::min(lowest, p.T_world_camera.translation().z() - floor_z);
+    highest = std::max(highest, p.T_world_camera.translation().z() - floor_z);
+  }
+  ASSERT_GT(highest - lowest, kMinHeightSpread);
+  // Shortest round-trip formatting: exact.
+  EXPECT_EQ(calib["camera_height"].as<double>(), kConfiguredHeight);
 }
 
 }  // namespace
