@@ -379,14 +379,19 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     std::vector<SE3d> T_world_camera_true;
     std::vector<std::optional<SE3d>> T_map_camera;  // what the policy was given
     std::vector<int64_t> stamps;
-    std::vector<double> policy_ms;
+    std::vector<double> render_ms, coverage_ms, slam_ms, policy_ms;
     std::shared_ptr<const OccupancyGrid> live_grid;
     summary.reason = "step budget";
     ProgressLine progress(options.progress, config.steps);
+    const Clock::time_point loop_start = Clock::now();
     for (int step = 0; step < config.steps; ++step) {
       const SE3d T_world_camera = CameraPoseOf(body, camera_z);
+      const Clock::time_point render_start = Clock::now();
       renderer->Render(config.camera, T_world_camera, &frame);
+      render_ms.push_back(1e3 * Seconds(Clock::now() - render_start));
+      const Clock::time_point coverage_start = Clock::now();
       coverage.Integrate(frame.range, rays, T_world_camera);
+      coverage_ms.push_back(1e3 * Seconds(Clock::now() - coverage_start));
       const ImageF32 depth_seen = use_sensor ? ApplyDepthSensorModel(depth_sensor, frame, rays, T_world_camera,
                                                                      static_cast<uint64_t>(step))
                                              : ImageF32();
@@ -398,7 +403,9 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
       observation.bumped = bumped;
       if (recorder) std::tie(observation.rgb_path, observation.depth_path) = recorder->Add(t_ns, frame, depth_seen, T_world_camera);
       if (slam_pose) {
+        const Clock::time_point slam_start = Clock::now();
         const TrackResult track = slam->Track(t_ns, frame.rgb, depth_m);
+        slam_ms.push_back(1e3 * Seconds(Clock::now() - slam_start));
         observation.T_world_camera = track.T_world_camera;
         observation.tracking = track.state;
         observation.features = track.features;
@@ -453,6 +460,7 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
       summary.path_length_m += moved.distance_m;
       t_ns += std::max<int64_t>(1000, static_cast<int64_t>(std::llround(moved.duration_s * 1e9)));
     }
+    summary.loop_s = Seconds(Clock::now() - loop_start);
     progress.Update(summary.steps, rows.empty() ? 0.0 : rows.back().coverage, summary.collisions, true);
     summary.sim_time_s = rows.empty() ? 0.0 : rows.back().t_s;
     summary.coverage_m2 = rows.empty() ? 0.0 : rows.back().coverage_m2;
@@ -493,7 +501,10 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     summary.grid_iou = iou.mean;
     summary.complete = true;
     summary.wall_s = Seconds(Clock::now() - start_wall);
-    summary.steps_per_s = summary.wall_s > 0.0 ? summary.steps / summary.wall_s : 0.0;
+    summary.steps_per_s = summary.loop_s > 0.0 ? summary.steps / summary.loop_s : 0.0;
+    summary.render_median_ms = Median(render_ms);
+    summary.coverage_median_ms = Median(coverage_ms);
+    summary.slam_median_ms = Median(slam_ms);
     summary.policy_median_ms = Median(policy_ms);
 
     // Outputs: images and tables first, the recorded sequence, metrics.json
@@ -573,7 +584,11 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
                               {Join(dir, "coverage.png"), Join(dir, "topdown.png")});
     Json timing;
     timing["wall_s"] = summary.wall_s;
+    timing["loop_s"] = summary.loop_s;
     timing["steps_per_s"] = summary.steps_per_s;
+    timing["render_median_ms"] = summary.render_median_ms;
+    timing["coverage_median_ms"] = summary.coverage_median_ms;
+    timing["slam_median_ms"] = summary.slam_median_ms;
     timing["policy_median_ms"] = summary.policy_median_ms;
     WriteFileAtomic(Join(dir, "timing.json"), timing.dump(1) + "\n");
     WriteFileAtomic(Join(dir, "metrics.json"), metrics.dump(1) + "\n");

@@ -163,7 +163,8 @@ void WriteReport(const std::string& path, const std::string& title,
   for (const auto& [key, value] : metrics) html += "<tr><td>" + HtmlEscape(key) + "</td><td>" + HtmlEscape(value) + "</td></tr>\n";
   html += "</table>\n";
   for (const std::string& png : png_paths) {
-    html += "<div><img alt=\"" + HtmlEscape(png) + "\" src=\"data:image/png;base64," + Base64(ReadFileBytes(png)) +
+    const std::string name = png.substr(png.find_last_of('/') + 1);  // the folder differs run to run
+    html += "<div><img alt=\"" + HtmlEscape(name) + "\" src=\"data:image/png;base64," + Base64(ReadFileBytes(png)) +
             "\"></div>\n";
   }
   html += "</body></html>\n";

@@ -89,9 +89,11 @@ struct ExploreSummary {
   double ate_final_rmse_m = 0.0;   // SLAM trajectory after Finish, SE3-aligned
   int tracked_steps = 0;           // steps the SLAM gave a pose for
   double grid_iou = 0.0;           // the policy's final grid against the GT grid (mean of free and occupied)
-  double wall_s = 0.0;             // wall time of the loop (timing.json, never metrics.json)
-  double steps_per_s = 0.0;
-  double policy_median_ms = 0.0;
+  // Wall time (timing.json, never metrics.json: it differs run to run).
+  double wall_s = 0.0;       // the whole run: scene, GT grid, loop, outputs
+  double loop_s = 0.0;       // the steps only
+  double steps_per_s = 0.0;  // steps / loop_s: render + sensor + SLAM + policy + motion + scoring
+  double render_median_ms = 0.0, coverage_median_ms = 0.0, slam_median_ms = 0.0, policy_median_ms = 0.0;
 };
 
 // Runs one exploration into options.out_dir: metrics.json, coverage.csv,
