@@ -21,6 +21,7 @@ void RegisterSlamCommand(CLI::App& app) {
     RunSlamOptions options;
     std::string depth = "gt";
     std::string camera;
+    bool no_depth_refine = false;
     bool quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -28,6 +29,10 @@ void RegisterSlamCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--out,-o", args->options.out_dir, "run folder to write")->required();
   cmd->add_option("--depth", args->depth, "depth source: gt (depth/), sensor (depth_sensor/) or mono");
+  cmd->add_option("--depth-model", args->options.depth_provider.model_path,
+                  "--depth mono: the ONNX depth network (depth/models/fastdepth_sim.onnx)");
+  cmd->add_flag("--no-depth-refine", args->no_depth_refine,
+                "--depth mono: skip the guided-filter edge refinement of the network's depth");
   cmd->add_option("--config,-c", args->options.config_path, "SLAM parameters (configs/slam/default.yaml)");
   cmd->add_option("--camera", args->camera,
                   "\"W H fx fy cx cy\" for sequences without calibration.yaml (TUM fr1: "
@@ -44,6 +49,7 @@ void RegisterSlamCommand(CLI::App& app) {
     const std::optional<DepthSource> depth = ParseDepthSource(args->depth);
     if (!depth) throw InputError("--depth: unknown source '" + args->depth + "' (gt, sensor or mono)");
     o.depth = *depth;
+    o.depth_provider.refine = !args->no_depth_refine;
     if (!args->camera.empty()) o.camera = ParseCamera(args->camera);
     if (!(o.depth_scale > 0.0)) throw InputError("--depth-scale: must be > 0");
     if (!o.config_path.empty()) o.slam = ParseSlamOptions(ConfigNode::LoadFile(o.config_path));

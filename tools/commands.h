@@ -11,6 +11,7 @@ void RegisterGenerateCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
 void RegisterSlamCommand(CLI::App& app);
+void RegisterDepthCommand(CLI::App& app);
 void RegisterExploreCommand(CLI::App& app);
 
 }  // namespace simslam::cli

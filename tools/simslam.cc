@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   simslam::cli::RegisterEvalCommand(app);
   simslam::cli::RegisterRenderCommand(app);
   simslam::cli::RegisterSlamCommand(app);
+  simslam::cli::RegisterDepthCommand(app);
   simslam::cli::RegisterExploreCommand(app);
   try {
     app.parse(argc, argv);

@@ -4,9 +4,11 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "simslam/core/error.h"
@@ -107,10 +109,6 @@ const char* DepthSourceName(DepthSource source) {
 }
 
 RunSlamResult RunSlam(const RunSlamOptions& options) {
-  if (options.depth == DepthSource::kMono) {
-    throw InputError(
-        "--depth mono: the monocular depth network is not part of simslam yet; use gt or sensor");
-  }
   const fs::path seq(options.seq_dir);
   std::error_code ec;
   if (!fs::is_directory(seq, ec)) throw InputError(options.seq_dir + ": not a folder");
@@ -139,11 +137,15 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   if (options.max_frames > 0 && static_cast<int>(frames.size()) > options.max_frames) {
     frames.resize(options.max_frames);
   }
+  // Before the output folder is touched: a bad model leaves nothing behind.
+  const std::unique_ptr<DepthProvider> provider =
+      CreateDepthProvider(DepthSourceName(options.depth), camera, options.depth_provider);
   PrepareOutput(options);
 
   RunSlamResult result;
   const double camera_height = calibration.camera_height_m.value_or(0.0);
   SlamSystem slam(camera, options.slam, camera_height);
+  std::vector<double> depth_ms;  // the provider's time per frame (the network's, for mono)
   {
     Progress progress("slam " + seq.filename().string(), static_cast<int>(frames.size()), options.progress);
     int64_t last_t_ns = 0;
@@ -162,21 +164,26 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
       }
       ImageRgb8 rgb;
       ImageF32 depth;
+      const bool reads_depth = provider->UsesSequenceDepth();
       try {
         rgb = ReadImageRgb8(frame.rgb_path);
-        depth = DecodeDepth(ReadImageU16(frame.depth_path), calibration.depth_scale);
+        if (reads_depth) depth = DecodeDepth(ReadImageU16(frame.depth_path), calibration.depth_scale);
       } catch (const InputError& e) {
         skip(std::string(e.what()) + "; frame skipped");
         continue;
       }
-      if (rgb.width != camera.width || rgb.height != camera.height || depth.width != camera.width ||
-          depth.height != camera.height) {
+      if (rgb.width != camera.width || rgb.height != camera.height ||
+          (reads_depth && (depth.width != camera.width || depth.height != camera.height))) {
         skip(frame.rgb_path + ": images are " + std::to_string(rgb.width) + "x" + std::to_string(rgb.height) +
              " (rgb) and " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +
              " (depth), the calibration says " + std::to_string(camera.width) + "x" +
              std::to_string(camera.height) + "; frame skipped");
         continue;
       }
+      const auto depth_start = std::chrono::steady_clock::now();
+      depth = provider->Depth(rgb, std::move(depth));
+      depth_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - depth_start).count());
       const TrackResult tracked = slam.Track(frame.t_rgb_ns, rgb, depth);
       if (options.verbose) {
         std::printf("%.6f %-15s features %4d inliers %4d%s\n", NsToSeconds(frame.t_rgb_ns),
@@ -214,6 +221,7 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   nlohmann::json timing;
   timing["schema"] = "simslam.slam_timing/1";
   timing["frame"] = StageJson(per_frame);
+  timing["depth"] = StageJson(depth_ms);
   timing["features"] = StageJson(s.times.features);
   timing["tracking"] = StageJson(s.times.tracking);
   timing["local_ba"] = StageJson(s.times.local_ba);
@@ -227,6 +235,10 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   run["version"] = SIMSLAM_VERSION;
   run["sequence"] = options.seq_dir;
   run["depth"] = DepthSourceName(options.depth);
+  if (!provider->UsesSequenceDepth()) {
+    run["depth_model"] = options.depth_provider.model_path;
+    run["depth_refine"] = options.depth_provider.refine;
+  }
   run["config"] = options.config_path.empty() ? nlohmann::json() : nlohmann::json(options.config_path);
   run["options"] = SlamOptionsJson(options.slam);
   run["camera"] = {{"width", camera.width},

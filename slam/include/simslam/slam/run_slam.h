@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "simslam/core/camera.h"
+#include "simslam/depth/depth_provider.h"
 #include "simslam/slam/slam.h"
 
 namespace simslam {
@@ -15,7 +16,7 @@ namespace simslam {
 enum class DepthSource {
   kGroundTruth,  // depth/ (noise-free, through associations.txt)
   kSensor,       // depth_sensor/ (the sensor model's channel, associations_sensor.txt)
-  kMono,         // a monocular depth network (not available yet: a clear error)
+  kMono,         // the monocular depth network on the RGB (depth/, needs a model)
 };
 std::optional<DepthSource> ParseDepthSource(const std::string& name);
 const char* DepthSourceName(DepthSource source);
@@ -24,6 +25,8 @@ struct RunSlamOptions {
   std::string seq_dir;
   std::string out_dir;
   DepthSource depth = DepthSource::kGroundTruth;
+  // How the provider of `depth` runs; mono needs model_path.
+  DepthProviderOptions depth_provider;
   // Intrinsics when the sequence has no calibration.yaml (real TUM data);
   // they override the file when both are given.
   std::optional<CameraModel> camera;

@@ -1,0 +1,148 @@
+// The depth providers: the sequence's depth passed through (gt, sensor) and
+// the monocular network (mono), with the guided filter that refines it.
+#include "simslam/depth/depth_provider.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "simslam/core/error.h"
+#include "simslam/depth/mono_depth_model.h"
+
+namespace simslam {
+namespace {
+
+std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+void CheckSize(const char* what, int w, int h, const CameraModel& camera) {
+  if (w != camera.width || h != camera.height) {
+    throw InputError(std::string(what) + " is " + SizeText(w, h) + ", the camera is " +
+                     SizeText(camera.width, camera.height));
+  }
+}
+
+// gt and sensor: which channel is read is the sequence reader's business;
+// the provider only checks what it is handed.
+class SequenceDepthProvider : public DepthProvider {
+ public:
+  SequenceDepthProvider(const char* name, const CameraModel& camera) : name_(name), camera_(camera) {}
+  const char* Name() const override { return name_; }
+  bool UsesSequenceDepth() const override { return true; }
+  ImageF32 Depth(const ImageRgb8& rgb, ImageF32 sequence_depth_z) override {
+    CheckSize("the RGB image", rgb.width, rgb.height, camera_);
+    CheckSize("the depth image", sequence_depth_z.width, sequence_depth_z.height, camera_);
+    return sequence_depth_z;
+  }
+
+ private:
+  const char* name_;
+  CameraModel camera_;
+};
+
+class MonoDepthProvider : public DepthProvider {
+ public:
+  MonoDepthProvider(const CameraModel& camera, const DepthProviderOptions& options)
+      : camera_(camera), options_(options), model_(options.model_path, options.threads) {
+    // The rule of docs/depth.md: the focal length the network sees is the
+    // camera's scaled to the input size (geometric mean when the resize
+    // is not uniform or the pixels are not square).
+    const double fx_in = camera.fx * model_.input_width() / camera.width;
+    const double fy_in = camera.fy * model_.input_height() / camera.height;
+    depth_per_unit_ = std::sqrt(fx_in * fy_in) / model_.ref_focal_px();
+    radius_px_ = std::max(
+        1, static_cast<int>(std::lround(options.refine_radius_input_px * camera.width / model_.input_width())));
+  }
+  const char* Name() const override { return "mono"; }
+  bool UsesSequenceDepth() const override { return false; }
+
+  ImageF32 Depth(const ImageRgb8& rgb, ImageF32 /*sequence_depth_z*/) override {
+    CheckSize("the RGB image", rgb.width, rgb.height, camera_);
+    const int w = model_.input_width(), h = model_.input_height();
+    cv::Mat rgb_mat(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
+    ImageRgb8 input(w, h, 3);
+    cv::Mat input_mat(h, w, CV_8UC3, input.data.data());
+    // INTER_AREA as in training (tools/train_depth.py).
+    cv::resize(rgb_mat, input_mat, input_mat.size(), 0, 0, cv::INTER_AREA);
+    const ImageF32 y = model_.Forward(input);
+
+    // Upsample and refine the log depth: relative errors and edges are what
+    // matter, and the log keeps the filter from mixing near and far linearly.
+    ImageF32 log_depth(rgb.width, rgb.height, 1);
+    cv::Mat y_mat(h, w, CV_32F, const_cast<float*>(y.data.data()));
+    cv::Mat log_mat(rgb.height, rgb.width, CV_32F, log_depth.data.data());
+    cv::resize(y_mat, log_mat, log_mat.size(), 0, 0, cv::INTER_LINEAR);
+    if (options_.refine) log_depth = GuidedFilter(rgb, log_depth, radius_px_, options_.refine_eps);
+
+    const float max_depth = static_cast<float>(model_.max_depth_m());
+    const float scale = static_cast<float>(depth_per_unit_);
+    for (float& v : log_depth.data) {
+      const float d = std::exp(v) * scale;
+      v = std::isfinite(d) && d <= max_depth ? d : 0.0f;
+    }
+    return log_depth;
+  }
+
+ private:
+  CameraModel camera_;
+  DepthProviderOptions options_;
+  MonoDepthModel model_;
+  double depth_per_unit_ = 1.0;  // exp(y) -> metres for this camera
+  int radius_px_ = 1;
+};
+
+}  // namespace
+
+bool DepthProviderOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (threads < 1) return fail("threads must be >= 1");
+  if (!(refine_radius_input_px > 0.0)) return fail("refine_radius_input_px must be > 0");
+  if (!(refine_eps > 0.0)) return fail("refine_eps must be > 0");
+  return true;
+}
+
+std::unique_ptr<DepthProvider> CreateDepthProvider(const std::string& name, const CameraModel& camera,
+                                                   const DepthProviderOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("depth provider options: " + why);
+  if (name == "gt") return std::make_unique<SequenceDepthProvider>("gt", camera);
+  if (name == "sensor") return std::make_unique<SequenceDepthProvider>("sensor", camera);
+  if (name == "mono") {
+    if (options.model_path.empty()) {
+      throw InputError("--depth mono: needs --depth-model PATH (simslam ships depth/models/fastdepth_sim.onnx)");
+    }
+    return std::make_unique<MonoDepthProvider>(camera, options);
+  }
+  throw InputError("depth source: unknown '" + name + "' (gt, sensor or mono)");
+}
+
+ImageF32 GuidedFilter(const ImageRgb8& guide, const ImageF32& input, int radius_px, double eps) {
+  SIMSLAM_CHECK(guide.width == input.width && guide.height == input.height && input.channels == 1);
+  const cv::Size size(input.width, input.height);
+  cv::Mat rgb(size, CV_8UC3, const_cast<uint8_t*>(guide.data.data()));
+  cv::Mat grey8, grey;
+  cv::cvtColor(rgb, grey8, cv::COLOR_RGB2GRAY);
+  grey8.convertTo(grey, CV_32F, 1.0 / 255.0);
+  cv::Mat p(size, CV_32F, const_cast<float*>(input.data.data()));
+  // Normalised box means over (2r+1)^2 windows, replicated at the border.
+  const cv::Size window(2 * radius_px + 1, 2 * radius_px + 1);
+  auto mean = [&window](const cv::Mat& m) {
+    cv::Mat out;
+    cv::boxFilter(m, out, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
+    return out;
+  };
+  const cv::Mat mean_i = mean(grey), mean_p = mean(p);
+  const cv::Mat var_i = mean(grey.mul(grey)) - mean_i.mul(mean_i);
+  const cv::Mat cov_ip = mean(grey.mul(p)) - mean_i.mul(mean_p);
+  const cv::Mat a = cov_ip / (var_i + eps);
+  const cv::Mat b = mean_p - a.mul(mean_i);
+  ImageF32 out(input.width, input.height, 1);
+  cv::Mat q(size, CV_32F, out.data.data());
+  const cv::Mat result = mean(a).mul(grey) + mean(b);
+  result.copyTo(q);  // same size and type: into out's pixels
+  return out;
+}
+
+}  // namespace simslam
