@@ -18,6 +18,8 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Step length assumed before two observations give one (the 10 Hz loop).
 constexpr double kDefaultStepS = 0.1;
+// Spacing of the obstacle points a bump adds, 7 of them: +-45 degrees.
+constexpr double kBumpArcStepRad = 15.0 * std::numbers::pi / 180.0;
 
 double WrapAngle(double a) {
   a = std::remainder(a, kTwoPi);
@@ -78,6 +80,15 @@ class FrontierPolicy : public ExplorationPolicy {
       const bool reached = distance <= options_.controller.goal_tolerance_m;
       const bool timed_out = steps_without_progress_ >= options_.progress_timeout_steps;
       if (!reached && !timed_out) break;
+      if (reached && !looked_at_goal_) {
+        // The camera looks forward: face the frontier's unknown side once
+        // before giving the goal up (it may lie behind or beside the robot).
+        const double error = WrapAngle(UnknownSideYaw(pose) - pose.yaw);
+        if (std::abs(error) > 0.5 * TurnPerStep()) return Turn(error > 0.0 ? 1.0 : -1.0);
+        looked_at_goal_ = true;
+        force_rebuild_ = true;
+        return Stop();
+      }
       Blacklist(goal_->goal_world);
       Rebuild(pose);
     }
@@ -157,12 +168,17 @@ class FrontierPolicy : public ExplorationPolicy {
     costmap_ = BuildCostmap(map_, options_.costmap);
     field_ = ComputeDistanceField(costmap_, Eigen::Vector2i(x, y), options_.planner);
     if (!field_) return;
-    for (Frontier& frontier : FindFrontiers(map_, Eigen::Vector2i(x, y), options_.frontier, &*field_)) {
-      if (!Blacklisted(frontier.goal_world) && !Blacklisted(frontier.centroid_world)) {
-        frontiers_.push_back(std::move(frontier));
-      }
+    FrontierOptions search = options_.frontier;
+    search.min_frontier_size_m = std::min(search.min_frontier_size_m, options_.final_min_frontier_size_m);
+    std::vector<Frontier> small;
+    for (Frontier& frontier : FindFrontiers(map_, Eigen::Vector2i(x, y), search, &*field_)) {
+      if (!RetargetAroundBlacklist(&frontier)) continue;
+      (frontier.size_m >= options_.frontier.min_frontier_size_m - 1e-9 ? frontiers_ : small).push_back(std::move(frontier));
     }
+    if (frontiers_.empty()) frontiers_ = std::move(small);
     if (frontiers_.empty()) return;
+    std::stable_sort(frontiers_.begin(), frontiers_.end(),
+                     [](const Frontier& a, const Frontier& b) { return a.utility > b.utility; });
     // Hysteresis: the frontier that holds the current goal gets a bonus.
     size_t best = 0;
     double best_utility = -std::numeric_limits<double>::infinity();
@@ -181,8 +197,29 @@ class FrontierPolicy : public ExplorationPolicy {
       best_goal_distance_ = (pose.position - goal_->goal_world).norm();
       steps_without_progress_ = 0;
       bumps_on_goal_ = 0;
+      looked_at_goal_ = false;
     }
     path_ = *field_->PathTo(costmap_, goal_->goal_cell);
+  }
+
+  // Heading from the robot to the mean of the unknown cells next to the
+  // goal's frontier cells: where the sensor must look to reveal them.
+  double UnknownSideYaw(const PlanarPose& pose) const {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int count = 0;
+    for (const Eigen::Vector2i& c : goal_->cells) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = c.x() + dx, y = c.y() + dy;
+          if (x < 0 || y < 0 || x >= map_.width || y >= map_.height || map_.at(x, y) != OccupancyGrid::kUnknown) continue;
+          sum += map_.CellCenter(x, y);
+          ++count;
+        }
+      }
+    }
+    if (count == 0) return pose.yaw;
+    const Eigen::Vector2d d = sum / count - pose.position;
+    return d.squaredNorm() > 0.0 ? std::atan2(d.y(), d.x()) : pose.yaw;
   }
 
   bool Blacklisted(const Eigen::Vector2d& p_world) const {
@@ -192,6 +229,27 @@ class FrontierPolicy : public ExplorationPolicy {
     return false;
   }
   void Blacklist(const Eigen::Vector2d& p_world) { blacklist_.push_back(p_world); }
+
+  // A frontier whose goal is blacklisted keeps its other cells: the goal
+  // moves to the reachable, non-blacklisted cell nearest the centroid (a long
+  // frontier is not given up because one spot of it was). False when none.
+  bool RetargetAroundBlacklist(Frontier* frontier) const {
+    if (!Blacklisted(frontier->goal_world)) return true;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2i& c : frontier->cells) {
+      const Eigen::Vector2d p_world = map_.CellCenter(c.x(), c.y());
+      const double d2 = (p_world - frontier->centroid_world).squaredNorm();
+      if (d2 >= best || !field_->Reachable(c.x(), c.y()) || Blacklisted(p_world)) continue;
+      best = d2;
+      frontier->goal_cell = c;
+      frontier->goal_world = p_world;
+    }
+    if (!std::isfinite(best)) return false;
+    frontier->path_cost_m = field_->Cost(frontier->goal_cell.x(), frontier->goal_cell.y());
+    frontier->utility = options_.frontier.gain_scale * frontier->size_m -
+                        options_.frontier.potential_scale * frontier->path_cost_m;
+    return true;
+  }
 
   ExploreDecision Follow(const PlanarPose& pose) {
     if (options_.mode == ActionMode::kContinuous) {
@@ -286,9 +344,14 @@ class FrontierPolicy : public ExplorationPolicy {
 
   void OnBump(const PlanarPose& pose) {
     const bool backwards = last_action_.kind == ExploreAction::kVelocity && last_action_.v_mps < 0.0;
-    const Eigen::Vector2d heading(std::cos(pose.yaw), std::sin(pose.yaw));
+    // The contact lies somewhere on the front (or back) of the footprint, not
+    // necessarily straight ahead: an arc of obstacle points covers an oblique hit.
     const double reach = options_.costmap.robot_radius_m + 0.5 * map_.resolution;
-    bumps_.push_back(pose.position + (backwards ? -reach : reach) * heading);
+    const double facing = pose.yaw + (backwards ? std::numbers::pi : 0.0);
+    for (int k = -3; k <= 3; ++k) {
+      const double a = facing + k * kBumpArcStepRad;
+      bumps_.push_back(pose.position + reach * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
     ApplyBumps();
     force_rebuild_ = true;
     if (options_.mode == ActionMode::kContinuous && !backwards) backoff_left_ = options_.bump_backoff_steps;
@@ -413,6 +476,7 @@ class FrontierPolicy : public ExplorationPolicy {
   double best_goal_distance_ = 0.0;
   int steps_without_progress_ = 0;
   int bumps_on_goal_ = 0;
+  bool looked_at_goal_ = false;
   int backoff_left_ = 0;
   double spun_rad_ = 0.0;
   std::optional<PlanarPose> start_pose_;

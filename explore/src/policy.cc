@@ -36,6 +36,7 @@ bool PolicyOptions::IsValid(std::string* why) const {
   if (!(goal_hysteresis >= 0.0)) return fail("goal_hysteresis: must be >= 0");
   if (progress_timeout_steps < 1) return fail("progress_timeout_steps: must be >= 1");
   if (!(progress_min_m > 0.0)) return fail("progress_min_m: must be > 0");
+  if (!(final_min_frontier_size_m >= 0.0)) return fail("final_min_frontier_size_m: must be >= 0");
   if (!(blacklist_radius_m >= 0.0)) return fail("blacklist_radius_m: must be >= 0");
   if (bump_backoff_steps < 0) return fail("bump_backoff_steps: must be >= 0");
   if (!(bump_backoff_mps >= 0.0)) return fail("bump_backoff_mps: must be >= 0");

@@ -83,10 +83,15 @@ struct PolicyOptions {
   // Progress timeout: a goal the robot has not approached by more than
   // progress_min_m within progress_timeout_steps is blacklisted (radius
   // blacklist_radius_m around its goal point); 40 discrete steps allow a
-  // half turn (18 steps) and some driving.
+  // half turn (18 steps) and some driving. A reached goal whose frontier is
+  // still there is first faced (the camera looks one way), then blacklisted.
   int progress_timeout_steps = 40;
   double progress_min_m = 0.25;
   double blacklist_radius_m = 0.5;
+  // Frontiers below frontier.min_frontier_size_m but at least this long are
+  // goals only when no larger one is left: a doorway seen at an angle shows
+  // a short frontier, and must not end the run while a room lies behind it.
+  double final_min_frontier_size_m = 0.2;
   // When no reachable frontier remains: turn once in place to look around
   // (the map may be empty or blind behind the robot) before giving up.
   bool spin_before_done = true;
