@@ -6,7 +6,7 @@ foreach(src ${bench_srcs})
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE simslam_core simslam_scenes benchmark::benchmark simslam_warnings)
   # Later modules are linked when they exist, so every bench sees them.
-  foreach(module trajectories renderer slam eval)
+  foreach(module trajectories renderer slam explore eval)
     if(TARGET simslam_${module})
       target_link_libraries(bench_${name} PRIVATE simslam_${module})
     endif()
