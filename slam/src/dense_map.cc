@@ -511,7 +511,9 @@ struct DenseMap::Impl {
   }
 
   // The live grid: the summed evidence of the keyframes as last integrated,
-  // and the pose and points each was integrated with.
+  // and, per keyframe, which points (generation) and pose it was integrated
+  // with and what it added. Only the mapping thread touches it; readers
+  // take `snapshot` under its mutex.
   struct Live {
     struct Integrated {
       uint64_t generation = 0;
