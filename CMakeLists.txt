@@ -49,6 +49,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d dnn)
 find_package(Ceres REQUIRED)
+find_package(octomap REQUIRED)
 
 # The version string every output records (manifest, scene export headers).
 add_compile_definitions(SIMSLAM_VERSION="${PROJECT_VERSION}")

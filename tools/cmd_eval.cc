@@ -1,8 +1,11 @@
 // `simslam eval traj|map|depth|view|run`: score a trajectory, a map or depth
 // maps against ground truth, or a whole SLAM run against its dataset; a
-// table on stdout, the JSON of docs/eval.md (schema simslam.eval/1) and, for
+// table on stdout, the JSON of docs/eval.md (schema simslam.eval/2) and, for
 // `run`, report.html.
+#include <cmath>
 #include <cstdio>
+#include <limits>
+#include <filesystem>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -12,6 +15,7 @@
 #include "commands.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
+#include "simslam/core/sequence.h"
 #include "simslam/eval/cloud_io.h"
 #include "simslam/eval/report_json.h"
 #include "simslam/eval/run_eval.h"
@@ -81,8 +85,8 @@ void RunTraj(TrajArgs& args) {
   PrintRow("RPE rot [deg]", r.rpe_rot, kDegPerRad);
   PrintRow("E_trans [m/m]", r.e_trans);
   PrintRow("E_rot [deg/m]", r.e_rot, kDegPerRad);
-  std::printf("RPE delta %g %s; E_trans/E_rot skipped %zu standing steps\n", args.options.rpe_delta,
-              DeltaUnitName(*unit), r.e_skipped_steps);
+  std::printf("RPE delta %g %s; E_trans/E_rot per metre of path, %zu steps shorter than %g m skipped\n",
+              args.options.rpe_delta, DeltaUnitName(*unit), r.e_skipped_steps, args.options.min_step_m);
   if (r.kitti_overall.n > 0) {
     std::printf("KITTI t_err %.4f %%  r_err %.6f deg/m  over %zu segments\n", 100.0 * r.kitti_overall.t_err,
                 kDegPerRad * r.kitti_overall.r_err_rad_per_m, r.kitti_overall.n);
@@ -95,11 +99,26 @@ void RunTraj(TrajArgs& args) {
 struct MapArgs {
   std::string gt, est, json;
   bool no_floor = false;
+  double floor_z = std::numeric_limits<double>::quiet_NaN();
   MapEvalOptions options;
 };
 
+// The floor cut and its warnings, shared by `eval map` and `eval run`.
+void PrintFloor(const MapEvalResult& r) {
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "simslam: warning: %s\n", w.c_str());
+  if (r.floor_removed) {
+    std::printf("floor: %s at z %.3f m; removed %zu of %zu gt, %zu of %zu est points\n",
+                FloorRuleName(r.floor_rule), -r.floor.offset / r.floor.normal.z(),
+                r.gt_points - r.gt_points_no_floor, r.gt_points, r.est_points - r.est_points_no_floor,
+                r.est_points);
+  } else if (!r.note.empty()) {
+    std::printf("no floor-free result: %s\n", r.note.c_str());
+  }
+}
+
 void RunMap(MapArgs& args) {
   args.options.without_floor = !args.no_floor;
+  if (std::isfinite(args.floor_z)) args.options.floor_z = args.floor_z;
   const std::vector<Eigen::Vector3f> gt = ReadPointCloud(args.gt);
   const std::vector<Eigen::Vector3f> est = ReadPointCloud(args.est);
   const MapEvalResult r = EvaluateMap(gt, est, args.options);
@@ -107,14 +126,8 @@ void RunMap(MapArgs& args) {
               r.est_points);
   PrintHeader();
   PrintRow("AME_nn [m]", r.ame_nn);
-  if (r.floor_removed) {
-    PrintRow("no floor [m]", r.ame_nn_no_floor);
-    std::printf("floor z: gt %.3f m, est %.3f m%s; kept %zu gt, %zu est points\n", r.gt_floor_z,
-                r.est_floor_z, r.est_floor_from_gt ? " (estimate has none: gt level)" : "",
-                r.gt_points_no_floor, r.est_points_no_floor);
-  } else if (!r.note.empty()) {
-    std::printf("no floor-free result: %s\n", r.note.c_str());
-  }
+  if (r.floor_removed) PrintRow("no floor [m]", r.ame_nn_no_floor);
+  PrintFloor(r);
   WriteJson(args.json, MapResultToJson(r, args.options));
 }
 
@@ -142,7 +155,7 @@ void RunDepth(DepthArgs& args) {
 }
 
 struct ViewArgs {
-  std::string map, est, gt, gt_surface, camera, align = "none", json;
+  std::string map, est, gt, gt_surface, camera, seq, align = "none", visibility = "map", json;
   double gt_voxel_m = 0.05;
   AssociationOptions association;
   ViewMetricOptions options;
@@ -159,6 +172,23 @@ CameraModel ParseCamera(const std::string& text) {
   return camera;
 }
 
+Visibility ParseVisibilityOption(const std::string& name) {
+  const std::optional<Visibility> visibility = ParseVisibility(name);
+  if (!visibility) throw InputError("--visibility: unknown mode '" + name + "' (map, mesh, fov or maomaps)");
+  return *visibility;
+}
+
+void PrintMaoMaps(const MaoMapsResult& r) {
+  std::printf("MAOMaps-compatible (OctoMap voxels): %zu est voxels, %zu never visible, %zu without a GT voxel\n",
+              r.est_voxels, r.not_visible, r.no_correspondence);
+  std::printf("%-8s %14s %14s %10s\n", "pick", "abs mean [m]", "rel mean [m]", "pairs");
+  for (const auto& [name, v] : {std::pair<const char*, const MaoMapsValues*>{"first", &r.first},
+                                {"last", &r.last},
+                                {"nearest", &r.nearest},
+                                {"all", &r.all}})
+    std::printf("%-8s %14.6f %14.6f %10zu\n", name, v->abs_mean, v->rel_mean, v->pairs);
+}
+
 void PrintViewRow(const char* name, const ViewMetricValues& v) {
   std::printf("%-8s %12.6f %12.6f %12.6f %10zu\n", name, v.ame, v.rme, v.rme_literal, v.n);
 }
@@ -166,7 +196,18 @@ void PrintViewRow(const char* name, const ViewMetricValues& v) {
 void RunView(ViewArgs& args) {
   const std::optional<AlignmentType> align = ParseAlignmentType(args.align);
   if (!align) throw InputError("--align: unknown alignment '" + args.align + "' (none, origin, se3 or sim3)");
-  const CameraModel camera = args.camera.empty() ? CameraModel{} : ParseCamera(args.camera);
+  const bool maomaps = args.visibility == "maomaps";
+  if (!maomaps) args.options.visibility = ParseVisibilityOption(args.visibility);
+  // The intrinsics decide what is in view: a guessed camera scores a 320x240
+  // run as if it were 640x480 (0.134 m instead of 0.029 m), so none is guessed.
+  CameraModel camera;
+  if (!args.camera.empty()) {
+    camera = ParseCamera(args.camera);
+  } else if (!args.seq.empty()) {
+    camera = ReadSequenceCalibration((std::filesystem::path(args.seq) / "calibration.yaml").string()).camera;
+  } else {
+    throw InputError("eval view: no camera: give --seq SEQ_DIR (its calibration.yaml) or --camera \"W H fx fy cx cy\"");
+  }
   const TrajectoryFile gt = ReadTrajectory(args.gt);
   const TrajectoryFile est = ReadTrajectory(args.est);
   const Association association = gt.has_timestamps && est.has_timestamps
@@ -183,12 +224,26 @@ void RunView(ViewArgs& args) {
   for (SE3d& T : T_est) T = alignment.S_gt_est.Apply(T);
   std::vector<Eigen::Vector3f> map = ReadPointCloud(args.map);
   for (Eigen::Vector3f& p : map) p = (alignment.S_gt_est * p.cast<double>()).cast<float>();
+  if (maomaps) {
+    // Their procedure voxelises a GT cloud: a mesh is sampled at 1 cm first.
+    const bool ply = std::filesystem::path(args.gt_surface).extension() == ".ply";
+    const PlyData surface = ply ? ReadPly(args.gt_surface) : PlyData{};
+    const std::vector<Eigen::Vector3f> gt_cloud =
+        surface.faces.empty() ? ReadPointCloud(args.gt_surface) : SampleMeshSurface(surface, 0.01, 1);
+    const MaoMapsResult r = EvaluateMaoMapsMetric(gt_cloud, map, T_est, T_true, camera);
+    PrintMaoMaps(r);
+    WriteJson(args.json, MaoMapsResultToJson(r, MaoMapsOptions{}));
+    return;
+  }
   const auto raycaster = LoadGroundTruthRaycaster(args.gt_surface, args.gt_voxel_m);
   const ViewMetricResult r = EvaluateViewMetric(map, T_est, T_true, camera, *raycaster, args.options);
   std::printf(
       "%zu points over %zu matched frames (alignment %s): %zu never seen, %zu without a GT hit, "
-      "%zu correspondences\n",
-      r.points, r.frames, AlignmentTypeName(alignment.type), r.never_seen, r.no_hit, r.correspondences);
+      "%zu correspondences, %zu (point, frame) pairs hidden\n",
+      r.points, r.frames, AlignmentTypeName(alignment.type), r.never_seen, r.no_hit, r.correspondences,
+      r.hidden);
+  std::printf("visibility %s, map spacing %.4f m (%s)\n", VisibilityName(args.options.visibility),
+              r.map_spacing_m, r.map_spacing_measured ? "measured" : "given");
   std::printf("%-8s %12s %12s %12s %10s\n", "pick", "AME [m]", "RME [m]", "RME lit [m]", "n");
   PrintViewRow("first", r.first);
   PrintViewRow("last", r.last);
@@ -198,7 +253,7 @@ void RunView(ViewArgs& args) {
 }
 
 struct RunArgs {
-  std::string seq, run, out, align = "se3";
+  std::string seq, run, out, align = "se3", visibility = "map";
   bool max_range_given = false;
   RunEvalOptions options;
 };
@@ -214,21 +269,15 @@ void PrintRunValue(const char* name, const nlohmann::json& value, const char* un
   }
 }
 
-void RunRun(RunArgs& args) {
-  const std::optional<AlignmentType> align = ParseAlignmentType(args.align);
-  if (!align) throw InputError("--align: unknown alignment '" + args.align + "' (none, origin, se3 or sim3)");
-  args.options.trajectory.alignment = *align;
-  args.options.max_range_from_calibration = !args.max_range_given;
-  // Everything is computed before the report folder is touched: a failed
-  // evaluation leaves no half-written report behind.
-  const RunEvalResult r = EvaluateRun(args.seq, args.run, args.options);
+// The notes and headline values of one scored run, and where its report went.
+void PrintRunSummary(const std::string& run, const std::string& out, const RunEvalResult& r,
+                     const std::string& align) {
   for (const auto& note : r.metrics["notes"])
     std::fprintf(stderr, "simslam: note: %s\n", note.get<std::string>().c_str());
-  WriteRunReport(args.out, r);
   const nlohmann::json& m = r.metrics;
-  std::printf("%s: %zu of %zu frames tracked (%.3f), alignment %s\n", args.run.c_str(),
+  std::printf("%s: %zu of %zu frames tracked (%.3f), alignment %s\n", run.c_str(),
               m["matched"].get<size_t>(), m["gt_poses"].get<size_t>(), m["tracked_fraction"].get<double>(),
-              args.align.c_str());
+              align.c_str());
   PrintRunValue("ATE rmse", m["ate"], "m");
   PrintRunValue("RPE trans rmse", m["rpe_trans"], "m");
   PrintRunValue("RPE rot rmse", m["rpe_rot_deg"], "deg");
@@ -238,8 +287,34 @@ void RunRun(RunArgs& args) {
   PrintRunValue("AME view (all)", m["ame_view"].is_null() ? none : m["ame_view"]["all"]["rmse"], "m");
   PrintRunValue("RME view (all)", m["rme_view"].is_null() ? none : m["rme_view"]["all"]["rmse"], "m");
   PrintRunValue("depth AbsRel", m["depth"].is_null() ? none : m["depth"]["all"]["abs_rel"], "");
-  std::printf("wrote %s/metrics.json and %s/report.html\n", args.out.c_str(), args.out.c_str());
+  std::printf("wrote %s/metrics.json, report.html, trajectory_aligned.txt and map_aligned.ply\n", out.c_str());
 }
+
+void RunRun(RunArgs& args) {
+  const std::optional<AlignmentType> align = ParseAlignmentType(args.align);
+  if (!align) throw InputError("--align: unknown alignment '" + args.align + "' (none, origin, se3 or sim3)");
+  args.options.trajectory.alignment = *align;
+  args.options.view.visibility = ParseVisibilityOption(args.visibility);
+  args.options.max_range_from_calibration = !args.max_range_given;
+  // Everything is computed before the report folder is touched: a failed
+  // evaluation leaves no half-written report behind.
+  if (IsPairFolder(args.seq) && !IsSequenceFolder(args.seq)) {
+    const PairEvalResult pair = EvaluatePair(args.seq, args.run, args.options);
+    WritePairReport(args.out, pair);
+    for (size_t i = 0; i < pair.runs.size(); ++i)
+      PrintRunSummary(pair.sequences[i], (std::filesystem::path(args.out) / pair.sequences[i]).string(), pair.runs[i], args.align);
+    for (const auto& note : pair.metrics["notes"])
+      std::fprintf(stderr, "simslam: note: %s\n", note.get<std::string>().c_str());
+    const nlohmann::json& merged = pair.metrics["merged_map"];
+    PrintRunValue("merged map AME_nn", merged.is_null() ? merged : merged["ame_nn"], "m");
+    std::printf("wrote %s/metrics.json\n", args.out.c_str());
+    return;
+  }
+  const RunEvalResult r = EvaluateRun(args.seq, args.run, args.options);
+  WriteRunReport(args.out, r);
+  PrintRunSummary(args.run, args.out, r, args.align);
+}
+
 
 }  // namespace
 
@@ -270,6 +345,9 @@ void RegisterEvalCommand(CLI::App& app) {
   t->add_option("--kitti-lengths", traj->options.kitti_lengths_m, "KITTI segment lengths, m")->delimiter(',');
   t->add_option("--kitti-step", traj->options.kitti_step_frames, "KITTI: a segment starts every N frames")
       ->capture_default_str();
+  t->add_option("--min-step", traj->options.min_step_m,
+                "E_trans/E_rot: true steps shorter than this are skipped and counted, m")
+      ->capture_default_str();
   t->add_option("--json", traj->json, "write the results as JSON");
   t->callback([traj] { RunTraj(*traj); });
 
@@ -279,10 +357,12 @@ void RegisterEvalCommand(CLI::App& app) {
   m->add_option("--gt", map->gt, "ground-truth cloud (.ply, .pcd, .xyz)")->required();
   m->add_option("--est", map->est, "estimated cloud (.ply, .pcd, .xyz)")->required();
   m->add_flag("--no-floor", map->no_floor, "skip the floor-removed variant (ame_nn_no_floor is null)");
-  m->add_option("--floor-band", map->options.floor.band_m, "floor band above the floor level, m")
+  m->add_option("--floor-band", map->options.floor.band_m, "points this close to the floor plane are floor, m")
       ->capture_default_str();
-  m->add_option("--floor-fraction", map->options.floor.min_bin_fraction,
-                "share of points in a 2 cm z-slice that makes it the floor")
+  m->add_option("--floor-z", map->floor_z,
+                "the GT floor level (a dataset's floor_z); default: the lowest horizontal RANSAC plane of the GT");
+  m->add_option("--floor-support", map->options.floor.min_support,
+                "share of the GT points a plane must hold to be the floor (RANSAC)")
       ->capture_default_str();
   m->add_option("--json", map->json, "write the results as JSON");
   m->callback([map] { RunMap(*map); });
@@ -309,14 +389,18 @@ void RegisterEvalCommand(CLI::App& app) {
   v->add_option("--gt-surface", view->gt_surface,
                 "GT mesh (PLY with faces, e.g. SEQ/scene.ply) or GT cloud (voxelised)")
       ->required();
-  v->add_option("--camera", view->camera,
-                "intrinsics \"W H fx fy cx cy\" (default 640 480 525 525 319.5 239.5)");
+  v->add_option("--seq", view->seq, "dataset folder whose calibration.yaml gives the camera");
+  v->add_option("--camera", view->camera, "intrinsics \"W H fx fy cx cy\" (overrides --seq)");
+  v->add_option("--visibility", view->visibility,
+                "map (default), mesh (GT mesh from the estimated pose), fov, or maomaps (MAOMaps' own procedure)")
+      ->capture_default_str();
   v->add_option("--align", view->align, "none|origin|se3|sim3, applied to estimate and map")
       ->capture_default_str();
   v->add_option("--max-diff", view->association.max_diff_s, "largest stamp difference of a pair, s")
       ->capture_default_str();
   v->add_option("--max-range", view->options.max_range_m, "sensor range, m")->capture_default_str();
-  v->add_option("--map-voxel", view->options.map_voxel_m, "estimated map voxel: z-buffer tolerance, m")
+  v->add_option("--map-voxel", view->options.map_voxel_m,
+                "estimated map spacing s for the visibility test, m (default 0: measured from the map)")
       ->capture_default_str();
   v->add_option("--gt-voxel", view->gt_voxel_m, "voxel size when the GT is a cloud, m")
       ->capture_default_str();
@@ -339,8 +423,15 @@ void RegisterEvalCommand(CLI::App& app) {
   auto* max_range =
       r->add_option("--max-range", run->options.view.max_range_m,
                     "sensor range for the view metric, m (default: calibration max_range, else 10)");
-  r->add_option("--map-voxel", run->options.view.map_voxel_m, "estimated map voxel: z-buffer tolerance, m")
+  r->add_option("--map-voxel", run->options.view.map_voxel_m,
+                "estimated map spacing s for the visibility test, m (default 0: measured from the map)")
       ->capture_default_str();
+  r->add_option("--visibility", run->visibility, "map (default), mesh (GT mesh from the estimated pose) or fov")
+      ->capture_default_str();
+  r->add_flag("--maomaps", run->options.maomaps,
+              "also the MAOMaps-compatible metric (OctoMap voxels; slow on long runs)");
+  r->add_flag("!--no-mesh-diagnostic", run->options.mesh_diagnostic,
+              "skip the view metric with GT-mesh visibility reported beside the default");
   r->add_option("--gt-voxel", run->options.gt_voxel_m, "voxel size when the GT is gt_cloud.ply, m")
       ->capture_default_str();
   r->add_option("--report-points", run->options.report_points, "points of each cloud drawn in report.html")

@@ -7,8 +7,9 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libyaml-cpp-dev libopenimageio-dev openimageio-tools libassimp-dev
   libembree-dev libosmesa6-dev libgl-dev libopencv-dev libceres-dev
-  libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev
+  libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev liboctomap-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-torch python3-onnx python3-opencv  # tests/cli/depth_cli.sh: the depth training smoke run
 )
 
 missing=()

@@ -97,6 +97,10 @@ SequenceCalibration ReadSequenceCalibration(const std::string& path) {
   };
   calibration.max_range_m = positive("max_range");
   calibration.camera_height_m = positive("camera_height");
+  if (root.Has("floor_z")) {
+    calibration.floor_z_m = root["floor_z"].As<double>();
+    if (!std::isfinite(*calibration.floor_z_m)) root["floor_z"].Fail("must be finite");
+  }
   return calibration;
 }
 

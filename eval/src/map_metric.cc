@@ -5,12 +5,16 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <tuple>
 #include <nanoflann.hpp>
 
 #include "morton.h"
 #include "simslam/core/error.h"
+#include "simslam/core/rng.h"
 
 namespace simslam {
 namespace {
@@ -86,55 +90,178 @@ std::vector<double> NearestNeighborIndex::Distances(const std::vector<Eigen::Vec
   return distances;
 }
 
+double SurfaceSpacing(const std::vector<Eigen::Vector3f>& points, size_t max_samples) {
+  constexpr size_t kNeighbor = 8;    // 4 edge + 4 diagonal neighbours on a square grid
+  constexpr size_t kDuplicates = 4;  // coincident copies looked past (merged voxel maps, repeated vertices)
+  if (points.size() <= kNeighbor || max_samples == 0) return 0.0;
+  const CloudAdaptor adaptor{&points};
+  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+  const size_t stride = std::max<size_t>(1, points.size() / max_samples);
+  const size_t count = (points.size() + stride - 1) / stride;
+  std::vector<double> spacing(count, 0.0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kQueryGrain), [&](const tbb::blocked_range<size_t>& r) {
+    constexpr size_t kSearch = kNeighbor + kDuplicates + 1;  // + the point itself
+    uint32_t index[kSearch];
+    float distance_sq[kSearch];
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const size_t found = tree.knnSearch(points[k * stride].data(), kSearch, index, distance_sq);
+      size_t distinct = 0;
+      for (size_t j = 0; j < found; ++j) {
+        if (distance_sq[j] > 0.0f && ++distinct == kNeighbor) {
+          spacing[k] = std::sqrt(static_cast<double>(distance_sq[j]) / 2.0);
+          break;
+        }
+      }
+    }
+  });
+  std::erase(spacing, 0.0);
+  if (spacing.empty()) return 0.0;
+  const auto middle = spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2);
+  std::nth_element(spacing.begin(), middle, spacing.end());
+  return *middle;
+}
+
+std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>& points, int neighbors) {
+  SIMSLAM_CHECK(neighbors >= 3);
+  std::vector<Eigen::Vector3f> normals(points.size(), Eigen::Vector3f::Zero());
+  if (points.size() < 3) return normals;
+  const CloudAdaptor adaptor{&points};
+  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+  const size_t k_max = std::min<size_t>(static_cast<size_t>(neighbors), points.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), kQueryGrain),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      std::vector<uint32_t> index(k_max);
+                      std::vector<float> distance_sq(k_max);
+                      for (size_t i = r.begin(); i != r.end(); ++i) {
+                        const size_t found =
+                            tree.knnSearch(points[i].data(), k_max, index.data(), distance_sq.data());
+                        if (found < 3) continue;
+                        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+                        for (size_t j = 0; j < found; ++j) mean += points[index[j]].cast<double>();
+                        mean /= static_cast<double>(found);
+                        Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+                        for (size_t j = 0; j < found; ++j) {
+                          const Eigen::Vector3d d = points[index[j]].cast<double>() - mean;
+                          covariance += d * d.transpose();
+                        }
+                        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+                        const Eigen::Vector3d eigenvalues = solver.eigenvalues();
+                        // A line or a point has no plane: the two smallest
+                        // eigenvalues are both ~0.
+                        if (!(eigenvalues[1] > 1e-6 * eigenvalues[2])) continue;
+                        normals[i] = solver.eigenvectors().col(0).cast<float>();
+                      }
+                    });
+  return normals;
+}
+
 bool FloorOptions::IsValid(std::string* why) const {
-  if (!(bin_size_m > 0.0) || !std::isfinite(bin_size_m)) {
-    *why = "floor bin size must be > 0";
-    return false;
-  }
-  if (!(min_bin_fraction > 0.0 && min_bin_fraction <= 1.0)) {
-    *why = "floor bin fraction must be in (0, 1]";
-    return false;
-  }
   if (!(band_m >= 0.0) || !std::isfinite(band_m)) {
     *why = "floor band must be >= 0";
+    return false;
+  }
+  if (!(max_tilt_rad >= 0.0 && max_tilt_rad < 1.5)) {
+    *why = "floor max tilt must be in [0, 1.5) rad";
+    return false;
+  }
+  if (!(inlier_distance_m > 0.0) || !std::isfinite(inlier_distance_m)) {
+    *why = "floor inlier distance must be > 0";
+    return false;
+  }
+  if (!(min_support > 0.0 && min_support <= 1.0)) {
+    *why = "floor support must be in (0, 1]";
+    return false;
+  }
+  if (iterations < 1 || max_planes < 1) {
+    *why = "floor RANSAC iterations and planes must be >= 1";
     return false;
   }
   return true;
 }
 
-bool MapEvalOptions::IsValid(std::string* why) const { return floor.IsValid(why); }
-
-std::optional<double> DetectFloorZ(const std::vector<Eigen::Vector3f>& points, const FloorOptions& options) {
-  if (points.empty()) return std::nullopt;
-  // Sorting instead of a dense histogram: one stray point far below the room
-  // must not make the histogram huge.
-  std::vector<float> z(points.size());
-  for (size_t i = 0; i < points.size(); ++i) z[i] = points[i].z();
-  tbb::parallel_sort(z.begin(), z.end());
-  const double z_min = z.front();
-  const double needed = options.min_bin_fraction * static_cast<double>(z.size());
-  size_t begin = 0;
-  while (begin < z.size()) {
-    const double bin = std::floor((z[begin] - z_min) / options.bin_size_m);
-    const double bin_top = z_min + (bin + 1.0) * options.bin_size_m;
-    const size_t end = static_cast<size_t>(std::lower_bound(z.begin() + static_cast<std::ptrdiff_t>(begin),
-                                                            z.end(), static_cast<float>(bin_top)) -
-                                           z.begin());
-    // Float rounding at the bin edge must still make progress.
-    const size_t stop = std::max(end, begin + 1);
-    if (static_cast<double>(stop - begin) >= needed) return z_min + bin * options.bin_size_m;
-    begin = stop;
+bool MapEvalOptions::IsValid(std::string* why) const {
+  if (floor_z && !std::isfinite(*floor_z)) {
+    *why = "floor_z must be finite";
+    return false;
   }
-  return std::nullopt;
+  return floor.IsValid(why);
 }
 
-std::vector<Eigen::Vector3f> PointsAbove(const std::vector<Eigen::Vector3f>& points, double z_min) {
-  std::vector<Eigen::Vector3f> kept;
-  kept.reserve(points.size());
-  for (const Eigen::Vector3f& p : points) {
-    if (p.z() >= z_min) kept.push_back(p);
+const char* FloorRuleName(FloorRule rule) {
+  switch (rule) {
+    case FloorRule::kNone:
+      return "none";
+    case FloorRule::kDataset:
+      return "dataset floor_z";
+    case FloorRule::kRansac:
+      return "lowest RANSAC plane of the GT";
   }
-  return kept;
+  return "?";
+}
+
+namespace {
+
+// Points counted per RANSAC hypothesis: a fixed-stride subset keeps a 1M
+// point cloud's search at ~0.1 s while a 5 % plane still has 5000 samples.
+constexpr size_t kRansacSamples = 100000;
+
+}  // namespace
+
+std::optional<FloorPlane> DetectFloorPlane(const std::vector<Eigen::Vector3f>& points,
+                                           const FloorOptions& options, double max_floor_z) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("floor detection: " + why);
+  const size_t stride = std::max<size_t>(1, points.size() / kRansacSamples);
+  std::vector<Eigen::Vector3d> rest;
+  for (size_t i = 0; i < points.size(); i += stride) rest.push_back(points[i].cast<double>());
+  if (rest.size() < 3) return std::nullopt;
+  const double total = static_cast<double>(rest.size());
+  const double min_cos = std::cos(options.max_tilt_rad);
+  Rng rng(options.seed);
+  std::optional<FloorPlane> lowest;
+  double lowest_z = std::numeric_limits<double>::infinity();
+  for (int plane = 0; plane < options.max_planes && rest.size() >= 3; ++plane) {
+    FloorPlane best;
+    size_t best_count = 0;
+    const int64_t last = static_cast<int64_t>(rest.size()) - 1;
+    for (int it = 0; it < options.iterations; ++it) {
+      const Eigen::Vector3d& a = rest[static_cast<size_t>(rng.UniformInt(0, last))];
+      const Eigen::Vector3d& b = rest[static_cast<size_t>(rng.UniformInt(0, last))];
+      const Eigen::Vector3d& c = rest[static_cast<size_t>(rng.UniformInt(0, last))];
+      Eigen::Vector3d normal = (b - a).cross(c - a);
+      if (!(normal.norm() > 0.0)) continue;
+      normal.normalize();
+      if (normal.z() < 0.0) normal = -normal;
+      if (normal.z() < min_cos) continue;  // not horizontal: no floor, and not worth counting
+      const double offset = -normal.dot(a);
+      size_t count = 0;
+      for (const Eigen::Vector3d& p : rest) count += std::abs(normal.dot(p) + offset) <= options.inlier_distance_m;
+      if (count > best_count) {
+        best_count = count;
+        best.normal = normal;
+        best.offset = offset;
+      }
+    }
+    if (best_count == 0) break;
+    best.support = static_cast<double>(best_count) / total;
+    if (best.support < options.min_support) break;  // the planes left are all smaller
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> outliers;
+    for (const Eigen::Vector3d& p : rest) {
+      if (std::abs(best.Height(p.cast<float>())) <= options.inlier_distance_m) {
+        centre += p;
+      } else {
+        outliers.push_back(p);
+      }
+    }
+    centre /= static_cast<double>(best_count);
+    if (centre.z() <= max_floor_z && centre.z() < lowest_z) {
+      lowest_z = centre.z();
+      lowest = best;
+    }
+    rest = std::move(outliers);
+  }
+  return lowest;
 }
 
 MapEvalResult EvaluateMap(const std::vector<Eigen::Vector3f>& gt, const std::vector<Eigen::Vector3f>& est,
@@ -156,19 +283,41 @@ MapEvalResult EvaluateMap(const std::vector<Eigen::Vector3f>& gt, const std::vec
   result.ame_nn = ComputeErrorStatistics(NearestNeighborIndex(gt).Distances(est));
   if (!options.without_floor) return result;
 
-  const std::optional<double> gt_floor = DetectFloorZ(gt, options.floor);
-  if (!gt_floor) {
-    result.note = "no floor found in the ground truth (no z-slice holds the floor fraction of its points)";
+  // The floor is the ground truth's, for both clouds (they share the GT
+  // world after alignment): a map's own lowest dense slice can be its ceiling.
+  if (options.floor_z) {
+    result.floor_rule = FloorRule::kDataset;
+    result.floor.offset = -*options.floor_z;
+  } else if (const std::optional<FloorPlane> plane = DetectFloorPlane(gt, options.floor, options.max_floor_z)) {
+    result.floor_rule = FloorRule::kRansac;
+    result.floor = *plane;
+  } else {
+    result.note = "no floor found in the ground truth (no horizontal plane below the cameras holds " +
+                  std::to_string(static_cast<int>(100 * options.floor.min_support)) + " % of its points)";
     return result;
   }
-  const std::optional<double> est_floor = DetectFloorZ(est, options.floor);
-  result.gt_floor_z = *gt_floor;
-  result.est_floor_z = est_floor.value_or(*gt_floor);
-  result.est_floor_from_gt = !est_floor.has_value();
-  const std::vector<Eigen::Vector3f> gt_rest = PointsAbove(gt, result.gt_floor_z + options.floor.band_m);
-  const std::vector<Eigen::Vector3f> est_rest = PointsAbove(est, result.est_floor_z + options.floor.band_m);
+  const auto above_floor = [&](const std::vector<Eigen::Vector3f>& cloud) {
+    std::vector<Eigen::Vector3f> kept;
+    kept.reserve(cloud.size());
+    for (const Eigen::Vector3f& p : cloud) {
+      if (std::abs(result.floor.Height(p)) > options.floor.band_m) kept.push_back(p);
+    }
+    return kept;
+  };
+  const std::vector<Eigen::Vector3f> gt_rest = above_floor(gt);
+  const std::vector<Eigen::Vector3f> est_rest = above_floor(est);
   result.gt_points_no_floor = gt_rest.size();
   result.est_points_no_floor = est_rest.size();
+  for (const auto& [name, all, kept] : {std::tuple{"ground truth", gt.size(), gt_rest.size()},
+                                        std::tuple{"estimate", est.size(), est_rest.size()}}) {
+    const double removed = 1.0 - static_cast<double>(kept) / static_cast<double>(all);
+    if (removed < 0.01 || removed > 0.60) {
+      char line[200];
+      std::snprintf(line, sizeof line, "the floor cut (%s) removed %.1f %% of the %s's points", FloorRuleName(result.floor_rule),
+                    100.0 * removed, name);
+      result.warnings.push_back(line);
+    }
+  }
   if (gt_rest.empty() || est_rest.empty()) {
     result.note =
         std::string("nothing left above the floor in the ") + (gt_rest.empty() ? "ground truth" : "estimate");

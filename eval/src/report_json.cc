@@ -67,13 +67,14 @@ nlohmann::json TrajectoryResultToJson(const TrajectoryEvalResult& result,
 
 nlohmann::json MapResultToJson(const MapEvalResult& result, const MapEvalOptions& options) {
   nlohmann::json floor = {{"removed", result.floor_removed},
+                          {"rule", FloorRuleName(result.floor_rule)},
                           {"band_m", options.floor.band_m},
-                          {"bin_m", options.floor.bin_size_m},
-                          {"min_bin_fraction", options.floor.min_bin_fraction}};
-  if (result.floor_removed) {
-    floor["gt_z"] = result.gt_floor_z;
-    floor["est_z"] = result.est_floor_z;
-    floor["est_z_from_gt"] = result.est_floor_from_gt;
+                          {"warnings", result.warnings}};
+  if (result.floor_rule != FloorRule::kNone) {
+    floor["normal"] = {result.floor.normal.x(), result.floor.normal.y(), result.floor.normal.z()};
+    floor["z"] = -result.floor.offset / result.floor.normal.z();  // the plane's height at x = y = 0
+    floor["gt_points_removed"] = result.gt_points - result.gt_points_no_floor;
+    floor["est_points_removed"] = result.est_points - result.est_points_no_floor;
     floor["gt_points_kept"] = result.gt_points_no_floor;
     floor["est_points_kept"] = result.est_points_no_floor;
   }
@@ -110,12 +111,33 @@ nlohmann::json ViewResultToJson(const ViewMetricResult& result, const ViewMetric
           {"correspondences", result.correspondences},
           {"ray_misses", result.ray_misses},
           {"max_range_m", options.max_range_m},
-          {"map_voxel_m", options.map_voxel_m},
+          {"hidden", result.hidden},
+          {"visibility", VisibilityName(options.visibility)},
+          {"map_spacing_m", result.map_spacing_m},
+          {"map_spacing_measured", result.map_spacing_measured},
           {"rme_form", "estimated_orientation"},
           {"first", ViewValuesToJson(result.first)},
           {"last", ViewValuesToJson(result.last)},
           {"closest", ViewValuesToJson(result.closest)},
           {"all", ViewValuesToJson(result.all)}};
+}
+
+nlohmann::json MaoMapsResultToJson(const MaoMapsResult& result, const MaoMapsOptions& options) {
+  const auto values = [](const MaoMapsValues& v) {
+    return nlohmann::json{{"pairs", v.pairs}, {"abs_mean", v.abs_mean}, {"rel_mean", v.rel_mean}};
+  };
+  return {{"schema", kEvalJsonSchema},
+          {"kind", "view_maomaps"},
+          {"resolution_m", options.resolution_m},
+          {"visibility_tolerance_m", options.visibility_tolerance_m},
+          {"gt_voxels", result.gt_voxels},
+          {"est_voxels", result.est_voxels},
+          {"not_visible", result.not_visible},
+          {"no_correspondence", result.no_correspondence},
+          {"first", values(result.first)},
+          {"last", values(result.last)},
+          {"nearest", values(result.nearest)},
+          {"all", values(result.all)}};
 }
 
 }  // namespace simslam

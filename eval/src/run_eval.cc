@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <numeric>
@@ -253,8 +254,15 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   m["ame_nn_no_floor"] = nullptr;
   MapEvalResult map_result;
   if (!map.empty() && !gt_cloud.empty()) {
-    map_result = EvaluateMap(gt_cloud, map, options.map);
-    nlohmann::json map_json = Nested(MapResultToJson(map_result, options.map));
+    // The floor is the dataset's (METRICS.md 5); RANSAC planes above the
+    // lowest true camera are never the floor.
+    MapEvalOptions map_options = options.map;
+    if (calibration && calibration->floor_z_m && !map_options.floor_z) map_options.floor_z = calibration->floor_z_m;
+    for (const SE3d& T : T_world_camera_true)
+      map_options.max_floor_z = std::min(map_options.max_floor_z, T.translation().z());
+    map_result = EvaluateMap(gt_cloud, map, map_options);
+    notes.insert(notes.end(), map_result.warnings.begin(), map_result.warnings.end());
+    nlohmann::json map_json = Nested(MapResultToJson(map_result, map_options));
     m["ame_nn"] = map_json["ame_nn"];
     m["ame_nn_no_floor"] = map_json["ame_nn_no_floor"];
     map_json.erase("ame_nn");
@@ -266,6 +274,10 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   }
 
   m["view"] = nullptr;
+  m["view_mesh"] = nullptr;
+  m["view_maomaps"] = nullptr;
+  double view_mesh_ame = std::numeric_limits<double>::quiet_NaN();
+  std::optional<MaoMapsResult> maomaps;
   m["ame_view"] = nullptr;
   m["rme_view"] = nullptr;
   m["rme_literal_view"] = nullptr;
@@ -300,6 +312,27 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     m["ame_view"] = ame;
     m["rme_view"] = rme;
     m["rme_literal_view"] = rme_literal;
+    // Beside the default, the same metric with "seen" decided by the GT mesh:
+    // how much the map's own occlusion test moves the score.
+    if (mesh && options.mesh_diagnostic && view_options.visibility != Visibility::kMesh) {
+      ViewMetricOptions mesh_options = view_options;
+      mesh_options.visibility = Visibility::kMesh;
+      const ViewMetricResult r =
+          EvaluateViewMetric(map, T_world_camera_est, T_world_camera_true, calibration->camera, *raycaster, mesh_options);
+      m["view_mesh"] = {{"ame_all", ErrorStatisticsToJson(r.all.ame_stats)},
+                        {"rme_all", ErrorStatisticsToJson(r.all.rme_stats)},
+                        {"n", r.all.n},
+                        {"hidden", r.hidden}};
+      view_mesh_ame = r.all.ame;
+    }
+    if (options.maomaps) {
+      const MaoMapsResult r =
+          EvaluateMaoMapsMetric(gt_cloud.empty() ? SampleMeshSurface(*mesh, options.gt_sample_spacing_m, options.seed)
+                                                 : gt_cloud,
+                                map, T_world_camera_est, T_world_camera_true, calibration->camera, options.maomaps_options);
+      m["view_maomaps"] = MaoMapsResultToJson(r, options.maomaps_options);
+      maomaps = r;
+    }
   } else if (!map.empty() && calibration) {
     notes.push_back(seq_dir + ": neither scene.ply nor gt_cloud.ply: no view-based metrics");
   }
@@ -335,22 +368,35 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   report.subtitle = subtitle;
   report.notes = notes;
 
+  // KITTI-style sub-trajectory errors first: of the drift measures they are
+  // the ones that neither explode on short steps nor depend on one bad pose.
   ReportTable trajectory_table{"Trajectory", {StatsHeader()}};
+  if (traj.kitti_overall.n > 0) {
+    const std::string segments = std::to_string(traj.kitti_overall.n);
+    trajectory_table.rows.push_back({"KITTI t_err [%]", Sig(100.0 * traj.kitti_overall.t_err), "-", "-", "-", segments});
+    trajectory_table.rows.push_back(
+        {"KITTI r_err [deg/m]", Sig(kDegPerRad * traj.kitti_overall.r_err_rad_per_m), "-", "-", "-", segments});
+  }
   trajectory_table.rows.push_back(StatsRow("ATE [m]", traj.ate));
   trajectory_table.rows.push_back(StatsRow("RPE trans [m]", traj.rpe_trans));
   trajectory_table.rows.push_back(StatsRow("RPE rot [deg]", traj.rpe_rot, kDegPerRad));
-  trajectory_table.rows.push_back(StatsRow("E_trans [m/m]", traj.e_trans));
-  trajectory_table.rows.push_back(StatsRow("E_rot [deg/m]", traj.e_rot, kDegPerRad));
+  trajectory_table.rows.push_back(StatsRow("E_trans [m per m of path]", traj.e_trans));
+  trajectory_table.rows.push_back(StatsRow("E_rot [deg per m of path]", traj.e_rot, kDegPerRad));
   report.tables.push_back(trajectory_table);
+  ReportTable meaning{"What each trajectory metric measures", {{"metric", "meaning"}}};
+  meaning.rows = {
+      {"KITTI t_err, r_err", "drift over sub-trajectories of 1..8 m: translation error in % of the length, rotation in deg/m"},
+      {"ATE", "position error of every frame after aligning the whole trajectory (global consistency)"},
+      {"RPE", "error of the motion between consecutive frames (local drift), in the camera frame"},
+      {"E_trans, E_rot", "per-step motion error divided by the true step length; steps under " +
+                             Sig(options.trajectory.min_step_m) + " m skipped (" +
+                             std::to_string(traj.e_skipped_steps) + " here)"}};
+  report.tables.push_back(meaning);
 
   ReportTable summary{"Summary", {{"quantity", "value"}}};
   summary.rows.push_back(
       {"frames tracked", std::to_string(traj.matched) + " / " + std::to_string(gt.poses.size())});
   summary.rows.push_back({"tracked fraction", Sig(tracked_fraction)});
-  if (traj.kitti_overall.n > 0) {
-    summary.rows.push_back({"KITTI t_err [%]", Sig(100.0 * traj.kitti_overall.t_err)});
-    summary.rows.push_back({"KITTI r_err [deg/m]", Sig(kDegPerRad * traj.kitti_overall.r_err_rad_per_m)});
-  }
   if (!map.empty()) summary.rows.push_back({"map points", std::to_string(map.size())});
   if (!m["view"].is_null()) {
     summary.rows.push_back({"points never seen", std::to_string(view.never_seen)});
@@ -363,7 +409,8 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     ReportTable map_table{"Map (nearest neighbour, vs " + gt_cloud_source + ")", {StatsHeader()}};
     map_table.rows.push_back(StatsRow("AME_nn [m]", map_result.ame_nn));
     if (map_result.floor_removed)
-      map_table.rows.push_back(StatsRow("AME_nn no floor [m]", map_result.ame_nn_no_floor));
+      map_table.rows.push_back(StatsRow("AME_nn no floor [m] (" + std::string(FloorRuleName(map_result.floor_rule)) + ")",
+                                        map_result.ame_nn_no_floor));
     report.tables.push_back(map_table);
   }
   if (!m["view"].is_null()) {
@@ -373,7 +420,20 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
         {"first", &view.first}, {"last", &view.last}, {"closest", &view.closest}, {"all", &view.all}};
     for (const auto& [name, v] : picks)
       view_table.rows.push_back({name, Sig(v->ame), Sig(v->rme), Sig(v->rme_literal), std::to_string(v->n)});
+    if (std::isfinite(view_mesh_ame))
+      view_table.rows.push_back({"all, seen by the GT mesh (diagnostic)", Sig(view_mesh_ame), "-", "-",
+                                 std::to_string(m["view_mesh"]["n"].get<size_t>())});
     report.tables.push_back(view_table);
+  }
+  if (maomaps) {
+    ReportTable table{"Map (MAOMaps-compatible: OctoMap 5 cm voxels, plain means)",
+                      {{"pick", "abs mean [m]", "rel mean [m]", "pairs"}}};
+    for (const auto& [name, v] : {std::pair<const char*, const MaoMapsValues*>{"first", &maomaps->first},
+                                  {"last", &maomaps->last},
+                                  {"nearest", &maomaps->nearest},
+                                  {"all", &maomaps->all}})
+      table.rows.push_back({name, Sig(v->abs_mean), Sig(v->rel_mean), std::to_string(v->pairs)});
+    report.tables.push_back(table);
   }
   if (have_depth) {
     ReportTable depth_table{
@@ -400,12 +460,20 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     report.map_xy.push_back(map[i].head<2>());
     if (!view.point_ame_all.empty()) report.map_error_m.push_back(view.point_ame_all[i]);
   }
+  for (const StampedPose& pose : est.poses) result.trajectory_aligned.push_back({pose.t_ns, S_gt_est.Apply(pose.T_world_camera)});
+  result.map_aligned = std::move(map);
   result.metrics = std::move(m);
   return result;
 }
 
 void WriteRunReport(const std::string& report_dir, const RunEvalResult& result) {
   const fs::path dir(report_dir);
+  // What was scored, in the GT world, for CloudCompare, Open3D or evo.
+  WriteTumTrajectory((dir / "trajectory_aligned.txt").string(), result.trajectory_aligned,
+                     "the estimate under the evaluation's alignment, in the GT world");
+  PlyData map;
+  map.positions = result.map_aligned;
+  if (!map.positions.empty()) WritePly((dir / "map_aligned.ply").string(), map);
   WriteFileAtomic((dir / "metrics.json").string(), result.metrics.dump(2) + "\n");
   WriteFileAtomic((dir / "report.html").string(), RenderReportHtml(result.report));
 }

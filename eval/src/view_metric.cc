@@ -1,4 +1,5 @@
-// View-based correspondence metric: visibility by z-buffer, rays cast into
+// View-based correspondence metric: visibility by a surface-patch z-buffer
+// (or the GT mesh, or the field of view alone), rays cast into
 // an Embree mesh or a voxelised GT cloud (see view_metric.h).
 #include "simslam/eval/view_metric.h"
 
@@ -19,6 +20,7 @@
 #include "morton.h"
 #include "simslam/core/error.h"
 #include "simslam/eval/cloud_io.h"
+#include "simslam/eval/map_metric.h"
 
 namespace simslam {
 namespace {
@@ -318,21 +320,117 @@ std::unique_ptr<GroundTruthRaycaster> LoadGroundTruthRaycaster(const std::string
   return CreateVoxelRaycaster(ReadPointCloud(path), voxel_m);
 }
 
+std::optional<Visibility> ParseVisibility(const std::string& name) {
+  if (name == "map") return Visibility::kMap;
+  if (name == "mesh") return Visibility::kMesh;
+  if (name == "fov") return Visibility::kFieldOfView;
+  return std::nullopt;
+}
+
+const char* VisibilityName(Visibility visibility) {
+  switch (visibility) {
+    case Visibility::kMap:
+      return "map";
+    case Visibility::kMesh:
+      return "mesh";
+    case Visibility::kFieldOfView:
+      return "fov";
+  }
+  return "?";
+}
+
 bool ViewMetricOptions::IsValid(std::string* why) const {
   if (!(max_range_m > 0.0)) {
     *why = "max range must be > 0";
     return false;
   }
-  if (!(map_voxel_m > 0.0) || !std::isfinite(map_voxel_m)) {
-    *why = "map voxel size must be > 0";
+  if (!(map_voxel_m >= 0.0) || !std::isfinite(map_voxel_m)) {
+    *why = "map voxel size must be >= 0 (0 = measured from the map)";
     return false;
   }
-  if (splat_radius_px < 0) {
-    *why = "splat radius must be >= 0";
+  if (!(footprint_scale > 0.0) || !std::isfinite(footprint_scale)) {
+    *why = "footprint scale must be > 0";
+    return false;
+  }
+  if (max_footprint_px < 1 || max_footprint_px > 1024) {
+    *why = "max footprint must be 1..1024 px";
+    return false;
+  }
+  if (!(depth_tolerance >= 0.0) || !std::isfinite(depth_tolerance) || !(max_slope >= 0.0) ||
+      !std::isfinite(max_slope)) {
+    *why = "depth tolerance and max slope must be >= 0";
+    return false;
+  }
+  if (normal_neighbors < 3) {
+    *why = "normal neighbours must be >= 3";
     return false;
   }
   return true;
 }
+
+namespace {
+
+// The z-buffer of the estimated map as a pyramid: a patch whose footprint
+// is r pixels across is written into the cells of the level whose cell size
+// is the largest power of two <= r, so every patch costs a few writes
+// whatever its size, and a pixel's front depth is the minimum over its cell
+// in each level. Cells cover at most one cell more than the footprint on
+// each side, which the slope tolerance allows for.
+class ZPyramid {
+ public:
+  ZPyramid(int width, int height, int max_footprint_px) {
+    levels_ = 1;
+    while ((1 << levels_) <= max_footprint_px) ++levels_;
+    for (int l = 0; l < levels_; ++l) {
+      const int w = ((width - 1) >> l) + 1;
+      const int h = ((height - 1) >> l) + 1;
+      offset_[l] = cells_;
+      stride_[l] = w;
+      cells_ += static_cast<size_t>(w) * h;
+    }
+    depth_ = std::vector<std::atomic<uint32_t>>(cells_);
+  }
+  void Clear() {
+    for (auto& z : depth_) z.store(std::bit_cast<uint32_t>(kInfinity), std::memory_order_relaxed);
+  }
+  // The pixels [x0, x1] x [y0, y1] (clipped to the image by the caller), of
+  // a patch `footprint` pixels across, at depth z.
+  void Splat(int x0, int x1, int y0, int y1, float footprint, float z) {
+    const int level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint, 1.0f)))), 0,
+                                 levels_ - 1);
+    for (int cy = y0 >> level; cy <= y1 >> level; ++cy) {
+      std::atomic<uint32_t>* row = &depth_[offset_[level] + static_cast<size_t>(cy) * stride_[level]];
+      for (int cx = x0 >> level; cx <= x1 >> level; ++cx) AtomicMinDepth(row[cx], z);
+    }
+  }
+  float Front(int x, int y) const {
+    float front = kInfinity;
+    for (int l = 0; l < levels_; ++l) {
+      const size_t cell = offset_[l] + static_cast<size_t>(y >> l) * stride_[l] + (x >> l);
+      front = std::min(front, std::bit_cast<float>(depth_[cell].load(std::memory_order_relaxed)));
+    }
+    return front;
+  }
+
+ private:
+  static constexpr int kMaxLevels = 12;
+  int levels_ = 1;
+  size_t cells_ = 0;
+  size_t offset_[kMaxLevels] = {};
+  int stride_[kMaxLevels] = {};
+  std::vector<std::atomic<uint32_t>> depth_;
+};
+
+// The slope term's tangent: of the angle between the (unoriented) normal
+// and the viewing ray, capped; unknown normals take the cap.
+float SlopeTangent(const Eigen::Vector3f& normal, const Eigen::Vector3f& ray_unit, float max_slope) {
+  if (normal.squaredNorm() == 0.0f) return max_slope;
+  const float cosine = std::abs(normal.dot(ray_unit));
+  const float sine = std::sqrt(std::max(0.0f, 1.0f - cosine * cosine));
+  return sine >= max_slope * cosine ? max_slope : sine / cosine;
+}
+
+}  // namespace
 
 ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
                                     const std::vector<SE3d>& T_world_camera_est,
@@ -349,12 +447,11 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
   const size_t n = map_est.size();
   const int w = camera.width;
   const int h = camera.height;
-  const float tolerance = static_cast<float>(options.map_voxel_m);
   const float max_range = static_cast<float>(options.max_range_m);
-  const int radius = options.splat_radius_px;
   const bool pinhole = camera.distortion == DistortionModel::kNone;
   const float fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
   const float cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
+  const float focal = std::max(fx, fy);
 
   // Points in Morton order: neighbouring points project to neighbouring
   // pixels and cast neighbouring rays, which keeps z-buffer and BVH in cache.
@@ -362,15 +459,38 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
   std::vector<Eigen::Vector3f> map(n);
   for (size_t k = 0; k < n; ++k) map[k] = map_est[order[k]];
 
+  // The patch each point stands for: spacing s and the normal.
+  const bool measured = options.map_voxel_m == 0.0;
+  double spacing = measured ? SurfaceSpacing(map) : options.map_voxel_m;
+  // A map of one point (or of duplicates) has no spacing: 1 mm keeps the
+  // patches point-like.
+  constexpr double kMinSpacing = 1e-3;
+  spacing = std::max(spacing, kMinSpacing);
+  const float s = static_cast<float>(spacing);
+  const bool z_buffer = options.visibility == Visibility::kMap;
+  const bool need_normals = options.visibility != Visibility::kFieldOfView;
+  const std::vector<Eigen::Vector3f> normals =
+      need_normals ? EstimateNormals(map, options.normal_neighbors) : std::vector<Eigen::Vector3f>();
+  const float footprint_scale = static_cast<float>(options.footprint_scale);
+  const float max_footprint = static_cast<float>(options.max_footprint_px);
+  const float tolerance_base = static_cast<float>(options.depth_tolerance) * s;
+  const float max_slope = static_cast<float>(options.max_slope);
+  // How far the surface under a patch may lie behind the patch's centre
+  // depth anywhere in its footprint: the footprint (k * s, one pyramid cell
+  // included) times the slope. The patch writes its depth plus this, so
+  // only its own slope, not the tested point's, loosens what it hides.
+  const auto slope_margin = [&](size_t i, const Eigen::Vector3f& ray_unit_world) {
+    return footprint_scale * s * SlopeTangent(normals[i], ray_unit_world, max_slope);
+  };
+
   std::vector<PointAccumulator> acc(n);
   std::vector<int32_t> pixel(n);
   std::vector<float> depth(n);
-  const size_t pixels = static_cast<size_t>(w) * h;
-  std::vector<std::atomic<uint32_t>> nearest(pixels);
-  std::vector<float> row_min(pixels);
-  std::vector<float> front(pixels);
+  std::optional<ZPyramid> pyramid;
+  if (z_buffer) pyramid.emplace(w, h, options.max_footprint_px);
   std::atomic<size_t> correspondences{0};
   std::atomic<size_t> ray_misses{0};
+  std::atomic<size_t> hidden{0};
 
   for (size_t t = 0; t < T_world_camera_est.size(); ++t) {
     const Eigen::Matrix3f R_camera_world = T_world_camera_est[t].rotation().transpose().cast<float>();
@@ -378,9 +498,9 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
     const Eigen::Matrix3f R_world_camera_true = T_world_camera_true[t].rotation().cast<float>();
     const Eigen::Matrix3f R_camera_world_true = R_world_camera_true.transpose();
     const Eigen::Vector3f p_true = T_world_camera_true[t].translation().cast<float>();
-    for (auto& z : nearest) z.store(std::bit_cast<uint32_t>(kInfinity), std::memory_order_relaxed);
+    if (pyramid) pyramid->Clear();
 
-    // Pass 1: project with the estimated pose; the nearest depth per pixel.
+    // Pass 1: project with the estimated pose; patches into the z-buffer.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kPointGrain),
                       [&](const tbb::blocked_range<size_t>& r) {
                         for (size_t i = r.begin(); i != r.end(); ++i) {
@@ -399,40 +519,29 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
                             u_f = static_cast<float>(uv->x());
                             v_f = static_cast<float>(uv->y());
                           }
+                          const float footprint =
+                              std::min(footprint_scale * s * focal / p_camera.z(), max_footprint);
+                          const float half = 0.5f * footprint;
+                          if (pyramid) {
+                            // A patch centred just outside the image still
+                            // hides the border pixels it covers.
+                            const float x0 = std::max(std::round(u_f - half), 0.0f);
+                            const float x1 = std::min(std::round(u_f + half), static_cast<float>(w - 1));
+                            const float y0 = std::max(std::round(v_f - half), 0.0f);
+                            const float y1 = std::min(std::round(v_f + half), static_cast<float>(h - 1));
+                            if (x0 <= x1 && y0 <= y1) {
+                              const float margin = slope_margin(i, (map[i] - p_est).normalized());
+                              pyramid->Splat(static_cast<int>(x0), static_cast<int>(x1), static_cast<int>(y0),
+                                             static_cast<int>(y1), footprint, p_camera.z() + margin);
+                            }
+                          }
                           const int u = static_cast<int>(std::lround(u_f));
                           const int v = static_cast<int>(std::lround(v_f));
-                          // A point just outside the image still occludes the
-                          // border pixels its splat covers: clamp it onto the
-                          // border for the z-buffer, but it is not itself seen.
-                          if (u < -radius || u >= w + radius || v < -radius || v >= h + radius) continue;
-                          const int u_in = std::clamp(u, 0, w - 1);
-                          const int v_in = std::clamp(v, 0, h - 1);
-                          AtomicMinDepth(nearest[static_cast<size_t>(v_in) * w + u_in], p_camera.z());
-                          if (u != u_in || v != v_in) continue;
+                          if (u < 0 || u >= w || v < 0 || v >= h) continue;
                           pixel[i] = v * w + u;
                           depth[i] = p_camera.z();
                         }
                       });
-    // Splat: a separable min filter spreads each point over its square.
-    tbb::parallel_for(0, h, [&](int y) {
-      for (int x = 0; x < w; ++x) {
-        float m = kInfinity;
-        for (int k = std::max(0, x - radius); k <= std::min(w - 1, x + radius); ++k) {
-          m = std::min(m, std::bit_cast<float>(
-                              nearest[static_cast<size_t>(y) * w + k].load(std::memory_order_relaxed)));
-        }
-        row_min[static_cast<size_t>(y) * w + x] = m;
-      }
-    });
-    tbb::parallel_for(0, h, [&](int y) {
-      for (int x = 0; x < w; ++x) {
-        float m = kInfinity;
-        for (int k = std::max(0, y - radius); k <= std::min(h - 1, y + radius); ++k) {
-          m = std::min(m, row_min[static_cast<size_t>(k) * w + x]);
-        }
-        front[static_cast<size_t>(y) * w + x] = m;
-      }
-    });
 
     // Pass 2: visible points cast their pixel ray from the true pose.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kPointGrain),
@@ -440,36 +549,70 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
                         std::vector<uint32_t> seen;
                         std::vector<Eigen::Vector3f> directions;
                         std::vector<float> ranges;
+                        std::vector<float> margins;  // mesh visibility: the tolerance of each candidate
                         seen.reserve(r.size());
                         directions.reserve(r.size());
                         ranges.reserve(r.size());
+                        size_t hidden_here = 0;
                         for (size_t i = r.begin(); i != r.end(); ++i) {
-                          if (pixel[i] < 0 || depth[i] > front[static_cast<size_t>(pixel[i])] + tolerance)
-                            continue;
-                          const Eigen::Vector3f ray_camera = R_camera_world * (map[i] - p_est);
-                          const float range = ray_camera.norm();
+                          if (pixel[i] < 0) continue;
+                          const Eigen::Vector3f ray_world = map[i] - p_est;
+                          const float range = ray_world.norm();
+                          if (pyramid) {
+                            const float front = pyramid->Front(pixel[i] % w, pixel[i] / w);
+                            if (depth[i] > front + tolerance_base) {
+                              ++hidden_here;
+                              continue;
+                            }
+                          } else if (options.visibility == Visibility::kMesh) {
+                            margins.push_back(tolerance_base + slope_margin(i, ray_world / range));
+                          }
+                          const Eigen::Vector3f ray_camera = R_camera_world * ray_world;
                           seen.push_back(static_cast<uint32_t>(i));
                           ranges.push_back(range);
                           directions.push_back(R_world_camera_true * (ray_camera / range));
                         }
+                        if (options.visibility == Visibility::kMesh) {
+                          // Not hidden in the GT mesh seen from the estimated camera.
+                          std::vector<Eigen::Vector3f> towards(seen.size());
+                          for (size_t k = 0; k < seen.size(); ++k)
+                            towards[k] = (map[seen[k]] - p_est) / ranges[k];
+                          std::vector<float> first_hit(seen.size());
+                          gt.CastFrom(p_est, towards.data(), seen.size(), first_hit.data());
+                          size_t kept = 0;
+                          for (size_t k = 0; k < seen.size(); ++k) {
+                            if (first_hit[k] < ranges[k] - margins[k]) {
+                              ++hidden_here;
+                              continue;
+                            }
+                            seen[kept] = seen[k];
+                            ranges[kept] = ranges[k];
+                            directions[kept] = directions[k];
+                            ++kept;
+                          }
+                          seen.resize(kept);
+                          ranges.resize(kept);
+                          directions.resize(kept);
+                        }
+                        hidden += hidden_here;
                         std::vector<float> distances(seen.size());
                         gt.CastFrom(p_true, directions.data(), seen.size(), distances.data());
                         size_t hits = 0;
                         for (size_t k = 0; k < seen.size(); ++k) {
                           PointAccumulator& a = acc[seen[k]];
                           ++a.seen;
-                          const float s = distances[k];
-                          if (s == kInfinity) continue;
+                          const float d = distances[k];
+                          if (d == kInfinity) continue;
                           ++hits;
                           const Eigen::Vector3f& m = map[seen[k]];
-                          const Eigen::Vector3f f = p_true + s * directions[k];
+                          const Eigen::Vector3f f = p_true + d * directions[k];
                           Pick pick;
                           pick.t = static_cast<int32_t>(t);
                           pick.key = ranges[k];
                           pick.ame = (m - f).norm();
-                          // M_q̂^-1 (m* - p̂) = range * u and M_q^-1 (f - p) = s * u: the
+                          // M_q̂^-1 (m* - p̂) = range * u and M_q^-1 (f - p) = d * u: the
                           // default RME is the error along the pixel ray.
-                          pick.rme = std::abs(ranges[k] - s);
+                          pick.rme = std::abs(ranges[k] - d);
                           pick.rme_literal = (R_camera_world_true * ((m - p_est) - (f - p_true))).norm();
                           if (a.first.t < 0) a.first = pick;
                           a.last = pick;
@@ -489,6 +632,9 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
   result.frames = T_world_camera_est.size();
   result.correspondences = correspondences;
   result.ray_misses = ray_misses;
+  result.hidden = hidden;
+  result.map_spacing_m = spacing;
+  result.map_spacing_measured = measured;
   result.point_ame_all.assign(n, std::numeric_limits<float>::quiet_NaN());
   for (size_t k = 0; k < n; ++k) {
     PointAccumulator& a = acc[k];

@@ -19,7 +19,7 @@ grep -Eq "^ATE \[m\] +0\.500000" "$tmp/out.txt" || fail "ATE row: $(cat "$tmp/ou
 /usr/bin/python3 - "$tmp/none.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["schema"] == "simslam.eval/1", d["schema"]
+assert d["schema"] == "simslam.eval/2", d["schema"]
 assert d["matched"] == 20, d["matched"]
 assert abs(d["ate"]["rmse"] - 0.5) < 1e-6, d["ate"]
 assert d["ate"]["n"] == 20
@@ -43,7 +43,7 @@ awk '{ printf "0.02 %s %s\n", $2, $3 }' "$tmp/gt.xyz" >"$tmp/est.xyz"
 /usr/bin/python3 - "$tmp/map.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["schema"] == "simslam.eval/1"
+assert d["schema"] == "simslam.eval/2"
 assert abs(d["ame_nn"]["rmse"] - 0.02) < 1e-6, d["ame_nn"]
 assert "ame_nn_no_floor" in d
 PY
@@ -72,11 +72,11 @@ awk 'BEGIN { for (y = -5; y <= 5; y++) for (z = -5; z <= 5; z++) printf "5 %.1f 
 printf '1 0 0 0 -0.5 0.5 -0.5 0.5\n2 0.5 0 0 -0.5 0.5 -0.5 0.5\n3 1 0 0 -0.5 0.5 -0.5 0.5\n' >"$tmp/view_gt.txt"
 printf '1 0 0.1 0 -0.5 0.5 -0.5 0.5\n2 0.5 0.1 0 -0.5 0.5 -0.5 0.5\n3 1 0.1 0 -0.5 0.5 -0.5 0.5\n' >"$tmp/view_est.txt"
 "$simslam" eval view --map "$tmp/wall_map.xyz" --est "$tmp/view_est.txt" --gt "$tmp/view_gt.txt" \
-  --gt-surface "$tmp/wall.ply" --json "$tmp/view.json" >/dev/null
+  --gt-surface "$tmp/wall.ply" --camera "640 480 525 525 319.5 239.5" --json "$tmp/view.json" >/dev/null
 /usr/bin/python3 - "$tmp/view.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["schema"] == "simslam.eval/1" and d["kind"] == "view"
+assert d["schema"] == "simslam.eval/2" and d["kind"] == "view"
 assert d["never_seen"] == 0 and d["no_hit"] == 0, d
 for pick in ("first", "last", "closest", "all"):
     assert d[pick]["n"] == 121, d[pick]
@@ -98,6 +98,10 @@ expect_bad "poses matched" eval traj --gt "$tmp/gt.txt" --est "$tmp/est.txt" --o
 expect_bad "unknown alignment" eval traj --gt "$tmp/gt.txt" --est "$tmp/est.txt" --align affine
 awk '{ printf "%s %.6f 0 0 0 0 0 1\n", $1, $2 }' "$tmp/gt.txt" >"$tmp/line.txt"
 expect_bad "collinear" eval traj --gt "$tmp/line.txt" --est "$tmp/line.txt"
+expect_bad "no camera: give --seq" eval view --map "$tmp/wall_map.xyz" --est "$tmp/view_est.txt" \
+  --gt "$tmp/view_gt.txt" --gt-surface "$tmp/wall.ply"
+expect_bad "unknown mode 'zbuffer'" eval view --map "$tmp/wall_map.xyz" --est "$tmp/view_est.txt" \
+  --gt "$tmp/view_gt.txt" --gt-surface "$tmp/wall.ply" --camera "640 480 525 525 319.5 239.5" --visibility zbuffer
 expect_bad "unknown point-cloud extension" eval map --gt "$tmp/gt.xyz" --est "$tmp/gt.txt.obj"
 
 # eval run: a dataset (the wall as scene.ply, 20 GT poses looking at it) and
@@ -127,7 +131,7 @@ if grep -Eiq "(src|href)=[\"']?(https?:)?//" "$tmp/report/report.html"; then fai
 /usr/bin/python3 - "$tmp/report/metrics.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["schema"] == "simslam.eval/1" and d["kind"] == "run", d["kind"]
+assert d["schema"] == "simslam.eval/2" and d["kind"] == "run", d["kind"]
 assert d["matched"] == 18 and abs(d["tracked_fraction"] - 0.9) < 1e-12, d["tracked_fraction"]
 assert d["ate"]["rmse"] < 1e-6, d["ate"]
 assert d["alignment"]["type"] == "se3"

@@ -186,7 +186,7 @@ class EvalRunTest : public ::testing::Test {
 
 TEST_F(EvalRunTest, KnownAnswersOfARigidlyMovedRunWithAShiftedMap) {
   const nlohmann::json m = EvaluateAndRead();
-  EXPECT_EQ(m["schema"], "simslam.eval/1");
+  EXPECT_EQ(m["schema"], "simslam.eval/2");
   EXPECT_EQ(m["kind"], "run");
   const size_t tracked = kFrames - kDroppedFrames.size();
   EXPECT_EQ(m["gt_poses"], kFrames);

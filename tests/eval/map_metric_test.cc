@@ -78,40 +78,109 @@ TEST(MapMetricTest, FloorHidesMisplacedWalls) {
   const MapEvalResult result = EvaluateMap(gt, est);
   EXPECT_LT(result.ame_nn.rmse, 0.4);
   ASSERT_TRUE(result.floor_removed) << result.note;
-  EXPECT_NEAR(result.gt_floor_z, 0.0, kFloatTolerance);
-  EXPECT_NEAR(result.est_floor_z, 0.0, kFloatTolerance);
-  EXPECT_FALSE(result.est_floor_from_gt);
+  EXPECT_EQ(result.floor_rule, FloorRule::kRansac);
+  EXPECT_NEAR(result.floor.offset, 0.0, kFloatTolerance);
+  EXPECT_NEAR(result.floor.normal.z(), 1.0, kFloatTolerance);
   EXPECT_GE(result.ame_nn_no_floor.min, 1.0 - kFloatTolerance);
   EXPECT_GT(result.ame_nn_no_floor.rmse, 1.0);
-  // The band (z < 0 + 0.05 m) takes the lowest of the 50 wall rows, z = 0.025 m.
+  // The band (|z| <= 0.05 m) takes the lowest of the 50 wall rows, z = 0.025 m.
   EXPECT_EQ(result.est_points_no_floor, 4u * 120u * 49u);
 }
 
-TEST(MapMetricTest, FloorLevelIgnoresAStrayPointFarBelow) {
+TEST(MapMetricTest, FloorPlaneIgnoresAStrayPointFarBelow) {
   std::vector<Eigen::Vector3f> room = Room(2.0f, 2.0f);
   room.emplace_back(0.0f, 0.0f, -100.0f);
-  const std::optional<double> floor = DetectFloorZ(room, FloorOptions{});
+  const std::optional<FloorPlane> floor = DetectFloorPlane(room, FloorOptions{});
   ASSERT_TRUE(floor.has_value());
-  EXPECT_LE(*floor, 0.0);
-  EXPECT_GT(*floor, -FloorOptions{}.bin_size_m);
-  // A wall alone has no dense slice.
-  EXPECT_FALSE(DetectFloorZ(Wall(0.0f), FloorOptions{}).has_value());
+  EXPECT_NEAR(floor->Height(Eigen::Vector3f::Zero()), 0.0, kFloatTolerance);
+  // A wall alone has no horizontal plane.
+  EXPECT_FALSE(DetectFloorPlane(Wall(0.0f), FloorOptions{}).has_value());
 }
 
-TEST(MapMetricTest, EstimateWithoutFloorUsesTheGroundTruthLevel) {
+// A room whose floor holds 12 % of the points, spread by noise over three
+// 2 cm slices of under 5 % each (the case that once made the slice rule take
+// the ceiling, z = 2.56 m), under a ceiling holding 30 %.
+std::vector<Eigen::Vector3f> NoisyFloorStrongCeiling() {
+  std::vector<Eigen::Vector3f> points;
+  uint64_t state = 12345;
+  const auto uniform = [&state] {  // a fixed LCG: the test's own noise
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<float>(state >> 40) / static_cast<float>(1 << 24);
+  };
+  for (int i = 0; i < 12000; ++i) points.emplace_back(4 * uniform(), 4 * uniform(), 0.03f * (2 * uniform() - 1));
+  for (int i = 0; i < 30000; ++i) points.emplace_back(4 * uniform(), 4 * uniform(), 2.56f);
+  for (int i = 0; i < 58000; ++i) {
+    const float s = 4 * uniform();
+    const float z = 2.56f * uniform();
+    points.push_back(i % 2 ? Eigen::Vector3f(s, 0, z) : Eigen::Vector3f(0, s, z));
+  }
+  return points;
+}
+
+TEST(MapMetricTest, FloorSpreadOverSlicesUnderAStrongCeilingIsStillTheFloor) {
+  const std::vector<Eigen::Vector3f> gt = NoisyFloorStrongCeiling();
+  const MapEvalResult result = EvaluateMap(gt, gt);
+  ASSERT_TRUE(result.floor_removed) << result.note;
+  EXPECT_EQ(result.floor_rule, FloorRule::kRansac);
+  EXPECT_NEAR(result.floor.Height(Eigen::Vector3f(2, 2, 0)), 0.0, FloorOptions{}.inlier_distance_m);
+  // The floor's 12000 points go (plus the walls' lowest few cm), the ceiling stays.
+  const size_t removed = result.gt_points - result.gt_points_no_floor;
+  EXPECT_GE(removed, 11500u);
+  EXPECT_LE(removed, 12000u + 58000u * 0.1 / 2.56);
+  EXPECT_TRUE(result.warnings.empty());
+}
+
+TEST(MapMetricTest, APlaneAboveTheCamerasIsNeverTheFloor) {
+  // Without its floor, the room's lowest horizontal plane is the ceiling:
+  // above the cameras at 1.2 m it is refused, and there is no floor cut.
+  std::vector<Eigen::Vector3f> no_floor;
+  for (const Eigen::Vector3f& p : NoisyFloorStrongCeiling())
+    if (p.z() > 0.05f) no_floor.push_back(p);
+  MapEvalOptions options;
+  options.max_floor_z = 1.2;
+  const MapEvalResult result = EvaluateMap(no_floor, no_floor, options);
+  EXPECT_FALSE(result.floor_removed);
+  EXPECT_EQ(result.floor_rule, FloorRule::kNone);
+  EXPECT_NE(result.note.find("no floor"), std::string::npos);
+}
+
+TEST(MapMetricTest, DatasetFloorRuleCutsBothCloudsAtFloorZ) {
+  // The dataset says the floor is at z = 0: an estimate without a floor of
+  // its own loses only the walls' lowest row (1 of 50), the GT its floor too.
   const std::vector<Eigen::Vector3f> gt = Room(4.0f, 4.0f);
-  std::vector<Eigen::Vector3f> walls_only = PointsAbove(gt, 0.01);
-  const MapEvalResult result = EvaluateMap(gt, walls_only);
+  std::vector<Eigen::Vector3f> walls_only;
+  for (const Eigen::Vector3f& p : gt)
+    if (p.z() >= 0.01f) walls_only.push_back(p);
+  MapEvalOptions options;
+  options.floor_z = 0.0;
+  const MapEvalResult result = EvaluateMap(gt, walls_only, options);
   ASSERT_TRUE(result.floor_removed);
-  EXPECT_TRUE(result.est_floor_from_gt);
+  EXPECT_EQ(result.floor_rule, FloorRule::kDataset);
   EXPECT_EQ(result.ame_nn_no_floor.rmse, 0.0);
+  EXPECT_EQ(result.est_points - result.est_points_no_floor, 4u * 160u);  // the z = 0.025 m row
+  EXPECT_EQ(result.gt_points - result.gt_points_no_floor, 401u * 401u + 4u * 160u);
+}
+
+TEST(MapMetricTest, AFloorCutTakingAlmostEverythingIsWarnedAbout) {
+  // A floor-only map: the cut removes 100 % of the estimate.
+  std::vector<Eigen::Vector3f> floor_only;
+  for (const Eigen::Vector3f& p : Room(4.0f, 4.0f))
+    if (p.z() == 0.0f) floor_only.push_back(p);
+  MapEvalOptions options;
+  options.floor_z = 0.0;
+  const MapEvalResult result = EvaluateMap(Room(4.0f, 4.0f), floor_only, options);
+  EXPECT_FALSE(result.floor_removed);
+  // Both are said: the GT loses its floor (83.7 % of its points), the estimate everything.
+  ASSERT_EQ(result.warnings.size(), 2u);
+  EXPECT_NE(result.warnings[0].find("83.7 % of the ground truth"), std::string::npos) << result.warnings[0];
+  EXPECT_NE(result.warnings[1].find("100.0 % of the estimate"), std::string::npos) << result.warnings[1];
 }
 
 TEST(MapMetricTest, EmptyCloudsAndBadOptionsAreInputErrors) {
   EXPECT_THROW(EvaluateMap({}, Wall(0.0f)), InputError);
   EXPECT_THROW(EvaluateMap(Wall(0.0f), {}), InputError);
   MapEvalOptions options;
-  options.floor.bin_size_m = 0.0;
+  options.floor.band_m = -1.0;
   EXPECT_THROW(EvaluateMap(Wall(0.0f), Wall(0.0f), options), InputError);
 }
 

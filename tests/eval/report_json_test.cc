@@ -18,7 +18,7 @@ TEST(ReportJsonTest, TrajectoryKeysAndDegrees) {
   result.rpe_rot = ComputeErrorStatistics({std::numbers::pi / 180.0});
   result.kitti_overall.t_err = 0.02;
   const nlohmann::json json = TrajectoryResultToJson(result, TrajectoryEvalOptions{});
-  EXPECT_EQ(json["schema"], "simslam.eval/1");
+  EXPECT_EQ(json["schema"], "simslam.eval/2");
   for (const char* key :
        {"ate", "rpe_trans", "rpe_rot_deg", "matched", "alignment", "e_trans", "e_rot_deg_per_m", "kitti"}) {
     EXPECT_TRUE(json.contains(key)) << key;
@@ -38,7 +38,7 @@ TEST(ReportJsonTest, MapWithoutFloorResultIsNull) {
   MapEvalResult result;
   result.ame_nn = ComputeErrorStatistics({0.5});
   const nlohmann::json json = MapResultToJson(result, MapEvalOptions{});
-  EXPECT_EQ(json["schema"], "simslam.eval/1");
+  EXPECT_EQ(json["schema"], "simslam.eval/2");
   EXPECT_EQ(json["ame_nn"]["rmse"], 0.5);
   EXPECT_TRUE(json["ame_nn_no_floor"].is_null());
 }
@@ -48,7 +48,7 @@ TEST(ReportJsonTest, ViewNamesTheRmeFormAndTheFourPicks) {
   result.never_seen = 3;
   result.all.ame = 0.25;
   const nlohmann::json json = ViewResultToJson(result, ViewMetricOptions{});
-  EXPECT_EQ(json["schema"], "simslam.eval/1");
+  EXPECT_EQ(json["schema"], "simslam.eval/2");
   EXPECT_EQ(json["rme_form"], "estimated_orientation");
   EXPECT_EQ(json["never_seen"], 3);
   for (const char* pick : {"first", "last", "closest", "all"})

@@ -354,3 +354,42 @@ TEST(TrajectoryEvalTest, BadOptionsAreInputErrors) {
 
 }  // namespace
 }  // namespace simslam
+
+namespace simslam {
+namespace {
+
+// Regression: E_trans / E_rot once divided millimetre steps and in-place
+// turns by their length (E_rot 2.1e4 deg/m on a 30 Hz run). A robot that
+// turns in place for 10 frames, then drives 10 steps of 0.1 m along x while
+// the estimate's steps are rotated by a known 0.05 rad, must score exactly
+// the 10 real steps, with errors known in closed form.
+TEST(StepErrorTest, PureRotationStepsAreSkippedAndCounted) {
+  std::vector<StampedPose> gt;
+  std::vector<StampedPose> est;
+  constexpr double kStep = 0.1;
+  constexpr double kBend = 0.05;
+  for (int i = 0; i < 21; ++i) {
+    StampedPose g;
+    g.t_ns = int64_t{1'000'000'000} * (i + 1);
+    const double yaw = i <= 10 ? 0.1 * i : 1.0;  // turning in place, then straight
+    const double x = i <= 10 ? 0.0 : kStep * (i - 10);
+    g.T_world_camera = SE3d(RotZ(yaw), Eigen::Vector3d(x, 0.0, 0.0));
+    StampedPose e = g;
+    // The estimate's straight part is bent by kBend in the x-y plane.
+    e.T_world_camera.translation() = Eigen::Vector3d(x * std::cos(kBend), x * std::sin(kBend), 0.0);
+    gt.push_back(g);
+    est.push_back(e);
+  }
+  TrajectoryEvalOptions options;
+  options.alignment = AlignmentType::kNone;
+  const TrajectoryEvalResult result = EvaluateTrajectory(gt, est, options);
+  EXPECT_EQ(result.e_skipped_steps, 10u);
+  ASSERT_EQ(result.e_rot.n, 10u);
+  // Both steps are rotated by the same orientation, so the angle between
+  // them is kBend and the chord between them 2 sin(kBend / 2) * kStep.
+  EXPECT_NEAR(result.e_rot.mean, kBend / kStep, 1e-9);
+  EXPECT_NEAR(result.e_trans.mean, 2.0 * std::sin(kBend / 2.0), 1e-9);
+}
+
+}  // namespace
+}  // namespace simslam

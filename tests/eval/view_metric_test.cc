@@ -97,7 +97,10 @@ TEST(ViewMetricTest, OccludedOutOfRangeAndNoHitPointsAreCountedApart) {
       {-1.0f, 0.0f, 0.0f},  // behind the camera
   };
   const std::vector<SE3d> poses = {LookingX({0, 0, 0})};
-  const ViewMetricResult r = EvaluateViewMetric(map, poses, poses, CameraModel{}, *gt);
+  // Five scattered points have no spacing of their own: declare the voxel.
+  ViewMetricOptions options;
+  options.map_voxel_m = 0.05;
+  const ViewMetricResult r = EvaluateViewMetric(map, poses, poses, CameraModel{}, *gt, options);
   EXPECT_EQ(r.never_seen, 3u);
   EXPECT_EQ(r.no_hit, 1u);
   EXPECT_EQ(r.ray_misses, 1u);
@@ -119,7 +122,9 @@ TEST(ViewMetricTest, OccluderJustOutsideTheImageHidesTheBorderPixel) {
       {3.0f, static_cast<float>(world_y_at(640.4, 1.0)), 0.0f},  // 0.4 px right of the image, 1 m away
   };
   const std::vector<SE3d> poses = {LookingX({2, 0, 0})};
-  const ViewMetricResult r = EvaluateViewMetric(map, poses, poses, camera, *gt);
+  ViewMetricOptions options;
+  options.map_voxel_m = 0.05;  // two points have no spacing of their own
+  const ViewMetricResult r = EvaluateViewMetric(map, poses, poses, camera, *gt, options);
   EXPECT_EQ(r.never_seen, 2u);
   EXPECT_EQ(r.correspondences, 0u);
 }

@@ -20,10 +20,11 @@ struct SequenceCalibration {
   double depth_scale = 5000.0;            // depth/<t>.png units per metre
   std::optional<double> max_range_m;      // `max_range`, when the file gives the sensor's range
   std::optional<double> camera_height_m;  // `camera_height` above the floor, when known
+  std::optional<double> floor_z_m;        // `floor_z`: world z of the floor the GT was made on
 };
 
 // Reads width, height, fx, fy, cx, cy (required), distortion + coeffs,
-// depth_scale, max_range and camera_height (optional). InputError
+// depth_scale, max_range, camera_height and floor_z (optional). InputError
 // "file:line: key: problem".
 SequenceCalibration ReadSequenceCalibration(const std::string& path);
 

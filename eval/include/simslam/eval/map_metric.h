@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,30 +33,68 @@ class NearestNeighborIndex {
   std::unique_ptr<Impl> impl_;
 };
 
+// The spacing of a surface cloud: the side of the square grid with the same
+// density, median over points of (distance to the 8th nearest other point)
+// / sqrt(2) (exactly the spacing on a square grid), over at most
+// `max_samples` points taken at a fixed stride; coincident duplicates are
+// looked past; 0 when no point has 8 distinct neighbours. The nearest
+// neighbour alone underestimates a random sampling's gaps about twofold.
+double SurfaceSpacing(const std::vector<Eigen::Vector3f>& points, size_t max_samples = 200000);
+// Unit normals by PCA of each point's `neighbors` nearest points (the
+// eigenvector of the smallest eigenvalue; unoriented). A point whose
+// neighbourhood is degenerate (collinear, too few points) gets (0, 0, 0).
+std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>& points, int neighbors);
+
 struct FloorOptions {
-  // Height of the z-histogram bins: 2 cm holds a flat floor with depth noise.
-  double bin_size_m = 0.02;
-  // The floor is the lowest bin holding at least this share of the cloud: a
-  // floor is 20-50% of a room's points, a 2 cm slice of wall well under 1%.
-  double min_bin_fraction = 0.05;
-  // Points below floor + band are floor: 5 cm takes in noise and skirting.
+  // Points within this distance of the floor plane are floor: 5 cm takes
+  // in depth noise and skirting boards (METRICS.md 5).
   double band_m = 0.05;
+  // RANSAC, when no dataset gives the floor level: planes tilted more than
+  // this from horizontal are not floors (a SLAM world is gravity-aligned to
+  // a few degrees).
+  double max_tilt_rad = 0.1745;  // 10 deg
+  double inlier_distance_m = 0.02;  // a plane's support: points this close to it
+  // A floor holds at least this share of the cloud: a room's floor is 20-50 %
+  // of its surface, a table top or a shelf a few per cent.
+  double min_support = 0.05;
+  int iterations = 400;  // per plane; a plane holding 5 % is found with p > 0.99 after ~40
+  int max_planes = 6;    // floor, ceiling, and what else is horizontal and large
+  uint64_t seed = 1;
 
   bool IsValid(std::string* why) const;
 };
 
-// The floor level of a cloud: the lower edge of the lowest histogram bin
-// (bins counted up from the lowest point) holding >= min_bin_fraction of the
-// points; std::nullopt when no bin is that dense.
-std::optional<double> DetectFloorZ(const std::vector<Eigen::Vector3f>& points, const FloorOptions& options);
-// The points at or above z_min.
-std::vector<Eigen::Vector3f> PointsAbove(const std::vector<Eigen::Vector3f>& points, double z_min);
+// A horizontal-ish plane: height(p) = normal . p + offset, normal up.
+struct FloorPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+  double support = 0.0;  // share of the cloud within inlier_distance_m
+  double Height(const Eigen::Vector3f& p) const { return normal.dot(p.cast<double>()) + offset; }
+};
+
+// The lowest plane of `points` with an upward normal (tilt <= max_tilt_rad)
+// and support >= min_support, found by sequential RANSAC (each plane's
+// inliers removed before the next), never one whose centre lies above
+// `max_floor_z` (the lowest camera: a floor is below the sensor).
+// std::nullopt when no plane qualifies. Seeded: the same cloud, the same plane.
+std::optional<FloorPlane> DetectFloorPlane(const std::vector<Eigen::Vector3f>& points,
+                                           const FloorOptions& options,
+                                           double max_floor_z = std::numeric_limits<double>::infinity());
+
+// Where the floor cut came from.
+enum class FloorRule { kNone, kDataset, kRansac };
+const char* FloorRuleName(FloorRule rule);
 
 struct MapEvalOptions {
   FloorOptions floor;
   // Also score the maps with their floors removed (the flaw METRICS.md 5
   // names: over a floor, a badly placed wall point still finds a near GT point).
   bool without_floor = true;
+  // The dataset's floor level (calibration.yaml floor_z, in the GT world the
+  // estimate has been aligned to): rule "dataset". Without it, RANSAC on the GT.
+  std::optional<double> floor_z;
+  // RANSAC planes above this are not floors (the lowest camera height).
+  double max_floor_z = std::numeric_limits<double>::infinity();
 
   bool IsValid(std::string* why) const;
 };
@@ -64,17 +103,17 @@ struct MapEvalResult {
   size_t gt_points = 0;
   size_t est_points = 0;
   ErrorStatistics ame_nn;  // NN distances of every estimated point; AME_nn is .rmse
-  // The same with both floors removed; valid when floor_removed.
+  // The same with the GT's floor removed from both clouds; valid when floor_removed.
   bool floor_removed = false;
   ErrorStatistics ame_nn_no_floor;
-  double gt_floor_z = 0.0;
-  // The estimate's own floor level; when it has no dense low slice (a map
-  // without a floor), the GT level: the maps share one world frame.
-  double est_floor_z = 0.0;
-  bool est_floor_from_gt = false;
+  FloorRule floor_rule = FloorRule::kNone;
+  FloorPlane floor;  // the plane cut (the dataset rule: z = floor_z)
   size_t gt_points_no_floor = 0;
   size_t est_points_no_floor = 0;
   std::string note;  // why there is no floor-free result, when there is none
+  // A cut that takes under 1 % or over 60 % of a cloud is suspicious
+  // (no floor in view, or a floor-only map): said here, and on stderr by the CLI.
+  std::vector<std::string> warnings;
 };
 
 // AME_nn = sqrt(mean_j ||m*_j - NN_gt(m*_j)||^2) and its statistics. InputError

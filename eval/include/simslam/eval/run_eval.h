@@ -11,7 +11,9 @@
 
 #include "simslam/core/camera.h"
 #include "simslam/core/sequence.h"
+#include "simslam/core/tum.h"
 #include "simslam/eval/depth_metric.h"
+#include "simslam/eval/maomaps_metric.h"
 #include "simslam/eval/map_metric.h"
 #include "simslam/eval/report_html.h"
 #include "simslam/eval/trajectory.h"
@@ -40,6 +42,13 @@ struct RunEvalOptions {
   // Points of each cloud drawn in the report's map plot: 20k keeps
   // report.html under ~1 MB and still shows the structure of a room.
   size_t report_points = 20000;
+  // With a GT mesh, also the view metric with "seen" decided by the mesh
+  // (`view_mesh`): shows how much the map's own occlusion test changes it.
+  bool mesh_diagnostic = true;
+  // Also the MAOMaps-compatible metric (`view_maomaps`; slow: a ray march
+  // per voxel and frame).
+  bool maomaps = false;
+  MaoMapsOptions maomaps_options;
   // Seeds the mesh sampling and the report's subsampling.
   uint64_t seed = 1;
 
@@ -54,6 +63,10 @@ std::vector<Eigen::Vector3f> SampleMeshSurface(const PlyData& mesh, double spaci
 struct RunEvalResult {
   nlohmann::json metrics;  // the metrics.json document (docs/eval.md, kind "run")
   ReportData report;       // what report.html shows
+  // Every estimated pose and map point under the evaluation's alignment:
+  // exactly what was scored, written beside the report.
+  std::vector<StampedPose> trajectory_aligned;
+  std::vector<Eigen::Vector3f> map_aligned;
 };
 
 // Reads SEQ_DIR and RUN_DIR (layouts in docs/eval.md) and computes every
@@ -63,8 +76,33 @@ struct RunEvalResult {
 RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir,
                           const RunEvalOptions& options = {});
 
-// REPORT_DIR/metrics.json and REPORT_DIR/report.html, each written atomically
-// (the folder is created by the first write).
+// REPORT_DIR/trajectory_aligned.txt (TUM), map_aligned.ply (when the run has
+// a map), metrics.json and report.html, each written atomically (the folder
+// is created by the first write).
 void WriteRunReport(const std::string& report_dir, const RunEvalResult& result);
+
+}  // namespace simslam
+
+namespace simslam {
+
+// A MAOMaps-like pair (PAIR/first, PAIR/second, gt_cloud_merged.ply) against
+// a run folder holding the same sequence folders (what `simslam slam PAIR`
+// writes): each sequence scored by EvaluateRun, and the merged map against
+// the merged GT cloud. Until the SLAM merges sessions, the merged map is the
+// union of the sessions' maps each under its own alignment (said in the
+// notes), so it measures map quality, not the inter-session transform.
+struct PairEvalResult {
+  std::vector<std::string> sequences;  // relative folders, e.g. "first", "second"
+  std::vector<RunEvalResult> runs;     // one per sequence
+  nlohmann::json metrics;              // kind "pair": per-sequence summaries + the merged map
+};
+
+// Whether `dir` holds a pair (or a set of pairs): several sequence folders.
+bool IsPairFolder(const std::string& dir);
+// InputError when a sequence has no run folder, or as EvaluateRun.
+PairEvalResult EvaluatePair(const std::string& pair_dir, const std::string& run_dir,
+                            const RunEvalOptions& options = {});
+// REPORT_DIR/<sequence>/ as WriteRunReport, then REPORT_DIR/metrics.json.
+void WritePairReport(const std::string& report_dir, const PairEvalResult& result);
 
 }  // namespace simslam

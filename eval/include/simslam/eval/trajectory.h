@@ -88,8 +88,9 @@ struct TrajectoryEvalOptions {
   // A segment starts every this many matched frames (the devkit's step).
   size_t kitti_step_frames = 10;
   // E_trans / E_rot divide by the true step length; steps shorter than this
-  // (a standing camera) are skipped and counted instead of dividing by ~0.
-  double min_step_m = 1e-6;
+  // are skipped and counted: the ratio is undefined for a robot turning in
+  // place and meaningless for millimetre steps at 30 Hz (METRICS.md 4).
+  double min_step_m = 0.01;
   // Associate pose i with pose i instead of by time (stamp-less KITTI files).
   bool associate_by_index = false;
 
@@ -113,7 +114,7 @@ struct TrajectoryEvalResult {
   ErrorStatistics rpe_rot;               // angle of the relative rotation error, radians
   ErrorStatistics e_trans;               // per-step terms of E_trans (its value is .mean), metres per metre
   ErrorStatistics e_rot;                 // per-step terms of E_rot (its value is .mean), radians per metre
-  size_t e_skipped_steps = 0;            // steps shorter than min_step_m
+  size_t e_skipped_steps = 0;            // steps shorter than min_step_m (not in e_trans / e_rot)
   std::vector<KittiSegmentError> kitti;  // one per length with at least one segment
   KittiSegmentError kitti_overall;       // over all segments of all lengths (length_m = 0)
 };

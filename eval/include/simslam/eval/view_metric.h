@@ -44,17 +44,54 @@ std::unique_ptr<GroundTruthRaycaster> CreateVoxelRaycaster(const std::vector<Eig
 // A mesh raycaster for a PLY with faces, else the PLY/PCD/XYZ cloud as voxels.
 std::unique_ptr<GroundTruthRaycaster> LoadGroundTruthRaycaster(const std::string& path, double voxel_m);
 
+// How "not hidden" is decided (METRICS.md 6).
+enum class Visibility {
+  // A z-buffer of the estimated map at the estimated pose, each point a
+  // surface patch of the map's spacing (the default: the map's own view).
+  kMap,
+  // Seen = not hidden in the GT mesh, cast from the estimated camera: a
+  // diagnostic of how much the map's own occlusion test changes the score.
+  kMesh,
+  // Field of view and range only, nothing is hidden: the reference the
+  // default must equal where nothing can hide (a convex room).
+  kFieldOfView,
+};
+std::optional<Visibility> ParseVisibility(const std::string& name);  // "map", "mesh", "fov"
+const char* VisibilityName(Visibility visibility);
+
 struct ViewMetricOptions {
   // Points farther than this (Euclidean range from the estimated camera, the
   // problem statement's D) are not seen: 10 m covers RGB-D sensors indoors.
   double max_range_m = 10.0;
-  // Voxel size of the estimated map: the z-buffer tolerance (a point is
-  // hidden only if another lies more than one voxel in front of it).
-  double map_voxel_m = 0.05;
-  // Each point covers a square of (2r + 1)^2 pixels in the z-buffer, r =
-  // this: a sparse foreground must still hide what is behind it. 2 px fills
-  // the gaps of a 5 cm map seen from ~1.5 m at 525 px focal length.
-  int splat_radius_px = 2;
+  // Spacing s of the estimated map (its voxel size); 0 = measured from the
+  // map (SurfaceSpacing in map_metric.h), so the test follows the map's real
+  // density instead of a guess.
+  double map_voxel_m = 0.0;
+  Visibility visibility = Visibility::kMap;
+  // Each point covers a square of side footprint_scale * s * f / z pixels
+  // in the z-buffer: 2.5 closes the gaps of an irregular (randomly sampled)
+  // surface at any distance; 2 left points behind a pillar seen through its
+  // 1 cm random sampling (5 mm self-score instead of 1.2 mm).
+  double footprint_scale = 2.5;
+  // Footprints wider than this (a dense map a few cm from the camera) are
+  // capped: past ~64 px a patch hides no more than its neighbours do.
+  int max_footprint_px = 64;
+  // A point is hidden behind a patch covering its pixel when it lies more
+  // than s * (depth_tolerance + footprint_scale * slope) behind the patch's
+  // centre, slope = tan of the angle between the patch's normal and its
+  // viewing ray (capped at max_slope): a patch on a slanted surface covers
+  // pixels whose true depth lies up to its footprint times the slope behind
+  // its centre, so it must not hide them, while a patch facing the camera
+  // hides whatever is more than about s behind it.
+  double depth_tolerance = 1.0;
+  // tan 63.4 deg. A larger cap lets a grazing face of an object near its
+  // edge hide nothing behind it (the back face leaks through): 6 doubled the
+  // self-score of a 5 cm voxelised room with a pillar; patches seen more
+  // obliquely than this may hide a few of their own surface's points, which
+  // changed the convex-room result by < 0.4 % (tests/eval/view_visibility_test.cc).
+  double max_slope = 2.0;
+  // Neighbours of the PCA that estimates each point's normal (nanoflann).
+  int normal_neighbors = 10;
 
   bool IsValid(std::string* why) const;
 };
@@ -80,6 +117,9 @@ struct ViewMetricResult {
   size_t no_hit = 0;           // seen, but no ray of theirs hit the GT
   size_t correspondences = 0;  // (point, t) pairs seen with a hit
   size_t ray_misses = 0;       // (point, t) pairs seen whose ray hit nothing
+  size_t hidden = 0;           // (point, t) pairs in the field of view but hidden
+  double map_spacing_m = 0.0;  // s used by the visibility test
+  bool map_spacing_measured = false;  // s came from the map, not from the options
   ViewMetricValues first;      // first t in view (with a hit)
   ViewMetricValues last;       // last t in view
   ViewMetricValues closest;    // t with the estimated camera nearest the point
