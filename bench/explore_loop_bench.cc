@@ -1,7 +1,7 @@
 // End-to-end speed of the closed exploration loop at 320x240 on the small
 // apartment (configs/explore/small_apartment.yaml): render + sensor + SLAM
 // (mapping inline, as deterministic runs do) + frontier policy + motion +
-// coverage scoring, per step. Counters: steps/s of the step loop (target
+// coverage scoring, per step (and with local BA threaded). Counters: steps/s of the step loop (target
 // >= 20), and median milliseconds per step of render, SLAM, policy and
 // coverage. Scene building and outputs are outside the loop's time.
 // SIMSLAM_BENCH_EXPLORE_STEPS sets the steps per run (default 300).
@@ -23,13 +23,15 @@ int Steps() {
   return env ? std::max(10, std::atoi(env)) : 300;
 }
 
-void RunLoop(benchmark::State& state, const char* pose) {
+void RunLoop(benchmark::State& state, const char* pose, bool deterministic = true) {
   ExploreOverrides overrides;
   overrides.steps = Steps();
   overrides.pose = pose;
   // This file's folder's parent is the source tree (CMake compiles by absolute path).
   const fs::path config_path = fs::path(__FILE__).parent_path().parent_path() / "configs/explore/small_apartment.yaml";
-  const ExploreConfig config = LoadExploreConfig(config_path.string(), overrides);
+  ExploreConfig config = LoadExploreConfig(config_path.string(), overrides);
+  config.deterministic = deterministic;
+  config.slam.local_ba.threaded = !deterministic;
   ExploreRunOptions options;
   options.out_dir = (fs::temp_directory_path() / ("simslam_explore_bench_" + std::string(pose))).string();
   options.progress = false;
@@ -47,9 +49,13 @@ void RunLoop(benchmark::State& state, const char* pose) {
 }
 
 void BM_ExploreLoopSlam320x240(benchmark::State& state) { RunLoop(state, "slam"); }
+// Local BA on its own thread (deterministic: false): the second core maps
+// while the first renders and tracks, as a robot would run it.
+void BM_ExploreLoopSlamThreaded320x240(benchmark::State& state) { RunLoop(state, "slam", false); }
 void BM_ExploreLoopOracle320x240(benchmark::State& state) { RunLoop(state, "oracle"); }
 
 BENCHMARK(BM_ExploreLoopSlam320x240)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_ExploreLoopSlamThreaded320x240)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_ExploreLoopOracle320x240)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
