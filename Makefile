@@ -6,7 +6,7 @@ CMAKE_FLAGS ?=
 SIMSLAM := $(BUILD)/bin/simslam
 DEMO_OUT ?= demo_out
 
-.PHONY: all deps configure build demo test bench format sanitize clean
+.PHONY: all deps configure build demo test bench format sanitize clean train-depth
 
 all: build
 
@@ -25,6 +25,12 @@ demo: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -LE bench
+
+# Renders the data and trains the shipped depth network on the CPU, then
+# writes depth/models/fastdepth_sim.onnx and its test fixtures (docs/depth.md).
+train-depth: build
+	@nice -n 19 /usr/bin/python3 tools/train_depth.py --simslam $(SIMSLAM) --fixtures tests/depth/data \
+		--report depth/models/train_report.json
 
 # Benchmarks measure a build for this machine's CPU, in its own folder:
 # SIMSLAM_ARCH=native writes the same bytes as the default build, only

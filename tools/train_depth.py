@@ -87,7 +87,7 @@ def sequence_config(seed, width, height):
 
 def generate(simslam, data_dir, seeds, frames, width, height):
     """Renders the sequences that are not complete yet (manifest.json is
-    written last); returns their folders."""
+    written last); returns the folders of those that exist."""
     os.makedirs(data_dir, exist_ok=True)
     folders = []
     for seed in seeds:
@@ -98,8 +98,15 @@ def generate(simslam, data_dir, seeds, frames, width, height):
         config = out + ".yaml"
         with open(config, "w") as f:
             f.write(sequence_config(seed, width, height))
-        subprocess.run([simslam, "generate", config, "--out", out, "--frames", str(frames), "-q", "--force"],
-                       check=True, stdout=subprocess.DEVNULL)
+        # Status 2 is a scene the tour cannot be planned through (a blocked
+        # door): that seed is skipped, the run goes on with the others.
+        r = subprocess.run([simslam, "generate", config, "--out", out, "--frames", str(frames), "-q", "--force"],
+                           stdout=subprocess.DEVNULL)
+        if r.returncode == 2:
+            print(f"train_depth: seed {seed} skipped (generate refused its config)", flush=True)
+            folders.pop()
+        elif r.returncode != 0:
+            sys.exit(f"train_depth: simslam generate failed on seed {seed} (status {r.returncode})")
     return folders
 
 
@@ -342,7 +349,7 @@ def main():
     p.add_argument("--heldout-frames", type=int, default=30, help="frames rendered per held-out seed")
     p.add_argument("--width", type=int, default=320)
     p.add_argument("--height", type=int, default=240)
-    p.add_argument("--epochs", type=int, default=16)
+    p.add_argument("--epochs", type=int, default=6)
     p.add_argument("--max-iters", type=int, default=0, help="stop after this many iterations (0 = all epochs)")
     p.add_argument("--batch", type=int, default=16)
     p.add_argument("--lr", type=float, default=2e-3)
