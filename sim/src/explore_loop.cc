@@ -521,12 +521,13 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
         if (T) layers.estimated_path.push_back((T_world_map * T->translation()).head<2>());
       }
     }
-    for (const Frontier& frontier : policy->Frontiers()) {
+    // The frontiers are cells of the last grid the policy was given.
+    const OccupancyGrid* policy_grid = slam_pose ? live_grid.get() : &coverage.observed();
+    for (const Frontier& frontier : policy_grid ? policy->Frontiers() : std::vector<Frontier>()) {
       std::vector<Eigen::Vector2d> cells;
       for (const Eigen::Vector2i& c : frontier.cells) {
-        cells.push_back((T_world_map * Eigen::Vector3d(final_grid->CellCenter(c.x(), c.y()).x(),
-                                                       final_grid->CellCenter(c.x(), c.y()).y(), 0.0))
-                            .head<2>());
+        const Eigen::Vector2d p_map = policy_grid->CellCenter(c.x(), c.y());
+        cells.push_back((T_world_map * Eigen::Vector3d(p_map.x(), p_map.y(), 0.0)).head<2>());
       }
       layers.frontiers.push_back(std::move(cells));
     }
