@@ -23,7 +23,7 @@ expect_incomplete() {
     "$run/metrics.json" || fail "$name: metrics.json does not say incomplete"
 }
 
-# 150 discrete steps cover at least 40 % of the flat (measured ~70 %).
+# 150 discrete steps cover at least 40 % of the flat (measured 57 %).
 "$simslam" explore "$config" --out "$tmp/run" --steps 150 --record -q >"$tmp/stdout"
 grep -q "150 steps" "$tmp/stdout" || fail "summary: $(cat "$tmp/stdout")"
 for f in metrics.json coverage.csv coverage.png topdown.png report.html timing.json; do

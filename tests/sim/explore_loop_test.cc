@@ -212,8 +212,8 @@ ExploreRunOptions Quiet(const std::string& out) {
 // Steps of the closed-loop tests: a few rooms' worth of the small apartment.
 constexpr int kLoopSteps = 150;
 // Frontier exploration with the SLAM covers at least this much in kLoopSteps
-// (measured 0.0; the bound leaves room for other builds' arithmetic).
-constexpr double kMinLoopCoverage = 0.25;
+// (measured 0.57; the bound leaves room for tuning of the policy and SLAM).
+constexpr double kMinLoopCoverage = 0.4;
 
 TEST(ExploreLoopTest, FrontierWithSlamExploresAndIsDeterministic) {
   TempDir dir;
