@@ -345,6 +345,8 @@ void RegisterEvalCommand(CLI::App& app) {
   t->add_option("--kitti-lengths", traj->options.kitti_lengths_m, "KITTI segment lengths, m")->delimiter(',');
   t->add_option("--kitti-step", traj->options.kitti_step_frames, "KITTI: a segment starts every N frames")
       ->capture_default_str();
+  t->add_flag("--tum-compat", traj->options.tum_compat,
+              "RPE as TUM's evaluate_rpe.py computes it (nearest step, last pair dropped, inverse motions)");
   t->add_option("--min-step", traj->options.min_step_m,
                 "E_trans/E_rot: true steps shorter than this are skipped and counted, m")
       ->capture_default_str();

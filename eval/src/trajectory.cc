@@ -296,6 +296,40 @@ void RpeErrors(const std::vector<SE3d>& T_world_camera_gt, const std::vector<SE3
   }
 }
 
+namespace {
+
+// evaluate_rpe.py's fixed-delta pairs: j is the index whose stamp (frames:
+// index; metres: GT path length) is nearest i's plus the step, and a pair
+// whose j is the last frame is dropped, as the script drops it.
+std::vector<std::pair<size_t, size_t>> TumRpePairs(const std::vector<SE3d>& T_world_camera_gt,
+                                                   const std::vector<int64_t>& t_ns, double delta, DeltaUnit unit) {
+  const size_t n = T_world_camera_gt.size();
+  std::vector<double> key(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (unit == DeltaUnit::kFrames) key[i] = static_cast<double>(i);
+    if (unit == DeltaUnit::kSeconds) key[i] = NsToSeconds(t_ns[i] - t_ns.front());
+    if (unit == DeltaUnit::kMetres)
+      key[i] = i == 0 ? 0.0
+                      : key[i - 1] + (T_world_camera_gt[i].translation() - T_world_camera_gt[i - 1].translation()).norm();
+  }
+  std::vector<std::pair<size_t, size_t>> pairs;
+  for (size_t i = 0; i < n; ++i) {
+    const double target = key[i] + delta;
+    // The script's find_closest_index: the nearer of the neighbours of the
+    // insertion point, the earlier on a tie.
+    size_t j = static_cast<size_t>(std::lower_bound(key.begin(), key.end(), target) - key.begin());
+    if (j == n) {
+      j = n - 1;
+    } else if (j > 0 && target - key[j - 1] <= key[j] - target) {
+      --j;
+    }
+    if (j != n - 1) pairs.emplace_back(i, j);
+  }
+  return pairs;
+}
+
+}  // namespace
+
 size_t StepErrors(const std::vector<SE3d>& T_world_camera_gt, const std::vector<SE3d>& T_world_camera_est,
                   double min_step_m, std::vector<double>* e_trans, std::vector<double>* e_rot) {
   SIMSLAM_CHECK(T_world_camera_gt.size() == T_world_camera_est.size());
@@ -394,7 +428,15 @@ TrajectoryEvalResult EvaluateTrajectory(const std::vector<StampedPose>& gt,
   result.ate = ComputeErrorStatistics(AteErrors(T_gt, T_est));
   std::vector<double> trans;
   std::vector<double> rot;
-  RpeErrors(T_gt, T_est, RpePairs(T_gt, t_ns, options.rpe_delta, options.rpe_delta_unit), &trans, &rot);
+  if (options.tum_compat) {
+    for (const auto [i, j] : TumRpePairs(T_gt, t_ns, options.rpe_delta, options.rpe_delta_unit)) {
+      const SE3d error = (T_est[j].Inverse() * T_est[i]).Inverse() * (T_gt[j].Inverse() * T_gt[i]);
+      trans.push_back(error.translation().norm());
+      rot.push_back(RotationAngle(error.rotation()));
+    }
+  } else {
+    RpeErrors(T_gt, T_est, RpePairs(T_gt, t_ns, options.rpe_delta, options.rpe_delta_unit), &trans, &rot);
+  }
   result.rpe_trans = ComputeErrorStatistics(std::move(trans));
   result.rpe_rot = ComputeErrorStatistics(std::move(rot));
   std::vector<double> e_trans;

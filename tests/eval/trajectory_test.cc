@@ -393,3 +393,51 @@ TEST(StepErrorTest, PureRotationStepsAreSkippedAndCounted) {
 
 }  // namespace
 }  // namespace simslam
+
+namespace simslam {
+namespace {
+
+// evaluate_rpe.py with --fixed_delta --delta 1 --delta_unit f, written here
+// as the script does it, on 4x4 matrices: pairs (i, i + 1) except the one
+// ending at the last frame, error = ominus(ominus(est_j, est_i), ominus(gt_j, gt_i))
+// with ominus(a, b) = a^-1 b.
+double TumScriptRpeRmse(const std::vector<StampedPose>& gt, const std::vector<StampedPose>& est, size_t* pairs) {
+  const auto ominus = [](const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) { return Eigen::Matrix4d(a.inverse() * b); };
+  double sum = 0.0;
+  *pairs = 0;
+  for (size_t i = 0; i + 1 < gt.size() - 1; ++i) {
+    const size_t j = i + 1;
+    const Eigen::Matrix4d error =
+        ominus(ominus(est[j].T_world_camera.Matrix(), est[i].T_world_camera.Matrix()),
+               ominus(gt[j].T_world_camera.Matrix(), gt[i].T_world_camera.Matrix()));
+    sum += error.block<3, 1>(0, 3).squaredNorm();
+    ++*pairs;
+  }
+  return std::sqrt(sum / static_cast<double>(*pairs));
+}
+
+TEST(RpeTest, TumCompatReproducesTheScriptAndDiffersFromTheDefinition) {
+  const std::vector<StampedPose> gt = MakeGroundTruth(60);
+  std::vector<StampedPose> est = gt;
+  TestRng rng(5);
+  for (StampedPose& p : est) {
+    const Eigen::Vector3d omega(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02));
+    p.T_world_camera = p.T_world_camera * SE3d(ExpSO3(omega), Eigen::Vector3d(rng.Uniform(-0.01, 0.01), 0, 0));
+  }
+  TrajectoryEvalOptions options;
+  options.alignment = AlignmentType::kNone;
+  options.tum_compat = true;
+  const TrajectoryEvalResult tum = EvaluateTrajectory(gt, est, options);
+  size_t pairs = 0;
+  const double expected = TumScriptRpeRmse(gt, est, &pairs);
+  EXPECT_EQ(tum.rpe_trans.n, pairs);
+  EXPECT_EQ(pairs, gt.size() - 2);
+  EXPECT_NEAR(tum.rpe_trans.rmse, expected, kAlignTolerance);
+  options.tum_compat = false;
+  const TrajectoryEvalResult ours = EvaluateTrajectory(gt, est, options);
+  EXPECT_EQ(ours.rpe_trans.n, gt.size() - 1);
+  EXPECT_GT(std::abs(ours.rpe_trans.rmse - tum.rpe_trans.rmse), 1e-4);
+}
+
+}  // namespace
+}  // namespace simslam

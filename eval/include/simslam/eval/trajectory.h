@@ -91,6 +91,11 @@ struct TrajectoryEvalOptions {
   // are skipped and counted: the ratio is undefined for a robot turning in
   // place and meaningless for millimetre steps at 30 Hz (METRICS.md 4).
   double min_step_m = 0.01;
+  // RPE as TUM's evaluate_rpe.py computes it (docs/eval.md): the pair's end
+  // is the frame *nearest* the step (not the first reaching it), pairs ending
+  // at the last frame are dropped, and the error is that of the inverse
+  // relative motions, (Ê_j⁻¹Ê_i)⁻¹(G_j⁻¹G_i). Off: METRICS.md 2 as written.
+  bool tum_compat = false;
   // Associate pose i with pose i instead of by time (stamp-less KITTI files).
   bool associate_by_index = false;
 
