@@ -392,12 +392,17 @@ class ZPyramid {
   }
   void Clear() {
     for (auto& z : depth_) z.store(std::bit_cast<uint32_t>(kInfinity), std::memory_order_relaxed);
+    used_levels_.store(1, std::memory_order_relaxed);
   }
   // The pixels [x0, x1] x [y0, y1] (clipped to the image by the caller), of
   // a patch `footprint` pixels across, at depth z.
   void Splat(int x0, int x1, int y0, int y1, float footprint, float z) {
     const int level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint, 1.0f)))), 0,
                                  levels_ - 1);
+    // Front() reads only the levels some patch of this frame was written to.
+    int used = used_levels_.load(std::memory_order_relaxed);
+    while (level >= used && !used_levels_.compare_exchange_weak(used, level + 1, std::memory_order_relaxed)) {
+    }
     for (int cy = y0 >> level; cy <= y1 >> level; ++cy) {
       std::atomic<uint32_t>* row = &depth_[offset_[level] + static_cast<size_t>(cy) * stride_[level]];
       for (int cx = x0 >> level; cx <= x1 >> level; ++cx) AtomicMinDepth(row[cx], z);
@@ -405,7 +410,8 @@ class ZPyramid {
   }
   float Front(int x, int y) const {
     float front = kInfinity;
-    for (int l = 0; l < levels_; ++l) {
+    const int used = used_levels_.load(std::memory_order_relaxed);
+    for (int l = 0; l < used; ++l) {
       const size_t cell = offset_[l] + static_cast<size_t>(y >> l) * stride_[l] + (x >> l);
       front = std::min(front, std::bit_cast<float>(depth_[cell].load(std::memory_order_relaxed)));
     }
@@ -419,7 +425,13 @@ class ZPyramid {
   size_t offset_[kMaxLevels] = {};
   int stride_[kMaxLevels] = {};
   std::vector<std::atomic<uint32_t>> depth_;
+  std::atomic<int> used_levels_{1};
 };
+
+// The pixel a coordinate falls in (pixel centres at integers). floor(x + .5)
+// compiles to one instruction where std::round and lround are libm calls (15 %
+// of the metric's time); they differ only on exact halves below zero.
+inline float RoundHalfUp(float x) { return std::floor(x + 0.5f); }
 
 // The slope term's tangent: of the angle between the (unoriented) normal
 // and the viewing ray, capped; unknown normals take the cap.
@@ -525,19 +537,22 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
                           if (pyramid) {
                             // A patch centred just outside the image still
                             // hides the border pixels it covers.
-                            const float x0 = std::max(std::round(u_f - half), 0.0f);
-                            const float x1 = std::min(std::round(u_f + half), static_cast<float>(w - 1));
-                            const float y0 = std::max(std::round(v_f - half), 0.0f);
-                            const float y1 = std::min(std::round(v_f + half), static_cast<float>(h - 1));
+                            const float x0 = std::max(RoundHalfUp(u_f - half), 0.0f);
+                            const float x1 = std::min(RoundHalfUp(u_f + half), static_cast<float>(w - 1));
+                            const float y0 = std::max(RoundHalfUp(v_f - half), 0.0f);
+                            const float y1 = std::min(RoundHalfUp(v_f + half), static_cast<float>(h - 1));
                             if (x0 <= x1 && y0 <= y1) {
                               const float margin = slope_margin(i, (map[i] - p_est).normalized());
                               pyramid->Splat(static_cast<int>(x0), static_cast<int>(x1), static_cast<int>(y0),
                                              static_cast<int>(y1), footprint, p_camera.z() + margin);
                             }
                           }
-                          const int u = static_cast<int>(std::lround(u_f));
-                          const int v = static_cast<int>(std::lround(v_f));
-                          if (u < 0 || u >= w || v < 0 || v >= h) continue;
+                          const float u_r = RoundHalfUp(u_f);
+                          const float v_r = RoundHalfUp(v_f);
+                          if (!(u_r >= 0.0f && u_r < static_cast<float>(w) && v_r >= 0.0f && v_r < static_cast<float>(h)))
+                            continue;
+                          const int u = static_cast<int>(u_r);
+                          const int v = static_cast<int>(v_r);
                           pixel[i] = v * w + u;
                           depth[i] = p_camera.z();
                         }

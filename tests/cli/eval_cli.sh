@@ -143,6 +143,47 @@ assert d["ame_nn"]["rmse"] < 0.01, d["ame_nn"]
 assert "scene.ply" in d["map"]["gt_source"], d["map"]
 assert d["depth"] is None
 PY
+# What was scored lies beside the report: the aligned trajectory is the GT
+# (ATE 0) and the aligned map lies on the wall x = 5.
+[ -s "$tmp/report/trajectory_aligned.txt" ] && [ -s "$tmp/report/map_aligned.ply" ] || fail "no aligned outputs"
+"$simslam" eval traj --gt "$seq/groundtruth.txt" --est "$tmp/report/trajectory_aligned.txt" --align none \
+  --json "$tmp/aligned.json" >/dev/null
+"$simslam" eval map --gt "$tmp/wall_map.xyz" --est "$tmp/report/map_aligned.ply" --no-floor --json "$tmp/aligned_map.json" >/dev/null
+/usr/bin/python3 - "$tmp/aligned.json" "$tmp/aligned_map.json" <<'PY'
+import json, sys
+assert json.load(open(sys.argv[1]))["ate"]["rmse"] < 1e-6
+assert json.load(open(sys.argv[2]))["ame_nn"]["rmse"] < 1e-5
+PY
+
+# A pair: the same sequence twice as first/ and second/, the wall as the
+# merged GT cloud; the run folder holds both runs. Kind "pair", each
+# sequence scored as alone, the merged map on the wall's points.
+pair="$tmp/pair"
+pair_run="$tmp/pair_run"
+for s in first second; do
+  mkdir -p "$pair/$s" "$pair_run/$s"
+  cp "$seq"/* "$pair/$s/"
+  printf '# timestamp filename\n' >"$pair/$s/rgb.txt"
+  cp "$run"/* "$pair_run/$s/"
+done
+{
+  printf 'ply\nformat ascii 1.0\nelement vertex 121\nproperty float x\nproperty float y\nproperty float z\nend_header\n'
+  cat "$tmp/wall_map.xyz"
+} >"$pair/gt_cloud_merged.ply"
+"$simslam" eval run "$pair" "$pair_run" --out "$tmp/pair_report" >"$tmp/out.txt" 2>"$tmp/stderr"
+grep -q "merged map AME_nn" "$tmp/out.txt" || fail "pair summary: $(cat "$tmp/out.txt")"
+/usr/bin/python3 - "$tmp/pair_report" <<'PY'
+import json, os, sys
+d = json.load(open(os.path.join(sys.argv[1], "metrics.json")))
+assert d["kind"] == "pair" and sorted(d["sequences"]) == ["first", "second"], d
+for s in ("first", "second"):
+    assert d["sequences"][s]["ate"]["rmse"] < 1e-6, d["sequences"][s]
+    assert os.path.isfile(os.path.join(sys.argv[1], s, "report.html"))
+assert d["merged_map"]["ame_nn"]["rmse"] < 0.01, d["merged_map"]
+assert d["inter_session_transform"] is None
+PY
+expect_bad "no run for the pair's sequence 'first'" eval run "$pair" "$tmp/run" --out "$tmp/no_pair_report"
+
 # A run folder without trajectory.txt: exit 2, one line, no report folder.
 mkdir -p "$tmp/empty_run"
 expect_bad "empty_run: no trajectory.txt (expected the SLAM run's output folder)" \
