@@ -176,6 +176,10 @@ bool RobotOptions::IsValid(std::string* why) const {
   if (!(radius > 0.0 && radius <= 1.0)) return Fail(why, "radius: must be in (0, 1] m");
   if (!(obstacle_min_height >= 0.0)) return Fail(why, "obstacle_min_height: must be >= 0");
   if (!(height > obstacle_min_height)) return Fail(why, "height: must be above obstacle_min_height");
+  // The collision body is a stack of spheres of the radius inside the band.
+  if (!(height - obstacle_min_height >= 2.0 * radius)) {
+    return Fail(why, "height: must be at least obstacle_min_height + 2 radius (the body's spheres fit the band)");
+  }
   if (!(camera_height > 0.0 && camera_height <= height)) {
     return Fail(why, "camera_height: must be in (0, height]: the camera sits on the robot");
   }

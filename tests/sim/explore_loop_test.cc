@@ -266,6 +266,11 @@ TEST(ExploreConfigTest, BadKeysAndNamesAreLocatedErrors) {
   policy.policy = "teleport";
   EXPECT_NE(testing::InputErrorOf([&] { LoadExploreConfig(SmallApartmentConfig(), policy); }).find("--policy"),
             std::string::npos);
+  // A 1 m robot's spheres do not fit the default 0.1-0.9 m band.
+  std::string wide = base;
+  wide.replace(wide.find("  radius: 0.18"), std::string("  radius: 0.18").size(), "  radius: 0.5");
+  const std::string wide_path = testing::WriteConfig(dir, wide, "wide.yaml");
+  EXPECT_NE(testing::InputErrorOf([&] { LoadExploreConfig(wide_path); }).find("height"), std::string::npos);
   EXPECT_EQ(ParseSeedList("100-102,7"), (std::vector<uint64_t>{100, 101, 102, 7}));
   EXPECT_NE(testing::InputErrorOf([] { ParseSeedList("5-x"); }).find("--seeds"), std::string::npos);
 }
