@@ -429,7 +429,7 @@ TrajectoryEvalResult EvaluateTrajectory(const std::vector<StampedPose>& gt,
   std::vector<double> trans;
   std::vector<double> rot;
   if (options.tum_compat) {
-    for (const auto [i, j] : TumRpePairs(T_gt, t_ns, options.rpe_delta, options.rpe_delta_unit)) {
+    for (const auto& [i, j] : TumRpePairs(T_gt, t_ns, options.rpe_delta, options.rpe_delta_unit)) {
       const SE3d error = (T_est[j].Inverse() * T_est[i]).Inverse() * (T_gt[j].Inverse() * T_gt[i]);
       trans.push_back(error.translation().norm());
       rot.push_back(RotationAngle(error.rotation()));
