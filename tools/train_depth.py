@@ -70,7 +70,7 @@ def sequence_config(seed, width, height):
     height_m = [1.4, 0.5, 1.1, 1.6][(seed // 2) % 4]
     # hfov 90 (the 320x240 camera) or about 63 degrees (fx = 0.82 w, the
     # demo's and close to TUM fr1's 640x480).
-    camera = f"hfov_deg: 90" if seed % 2 == 0 else f"fx: {0.8203 * width:.2f}"
+    camera = "hfov_deg: 90" if seed % 2 == 0 else f"fx: {0.8203 * width:.2f}"
     noise = "sensor: {rgb: {noise: {shot_gain: 0.002, read_variance: 0.00004}}}\n" if seed % 2 == 1 else ""
     return (
         f"scene: {{type: procedural, layout: {layout}, num_rooms: {rooms}, total_area: {area}, "
@@ -232,8 +232,6 @@ class FastDepthSim(nn.Module):
         y = up(self.dec4(y)) + s4
         y = up(self.dec2(y)) + s2
         y = up(self.dec1(y))
-        # The bias starts at the mean log target, so training begins near
-        # the right scale instead of at depth 1 / ref_focal.
         return self.head(y)
 
 
