@@ -55,6 +55,7 @@ find_package(octomap REQUIRED)
 add_compile_definitions(SIMSLAM_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(core)
+add_subdirectory(raycast)
 add_subdirectory(scenes)
 add_subdirectory(trajectories)
 add_subdirectory(renderer)

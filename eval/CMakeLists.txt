@@ -1,1 +1,1 @@
-simslam_module(eval simslam_core embree octomap TBB::tbb nlohmann_json::nlohmann_json)
+simslam_module(eval simslam_core simslam_raycast octomap TBB::tbb nlohmann_json::nlohmann_json)

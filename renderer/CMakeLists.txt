@@ -1,1 +1,1 @@
-simslam_module(renderer simslam_scenes simslam_core embree TBB::tbb PkgConfig::OSMESA)
+simslam_module(renderer simslam_scenes simslam_core simslam_raycast embree TBB::tbb PkgConfig::OSMESA)

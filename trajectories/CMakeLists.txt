@@ -1,1 +1,1 @@
-simslam_module(trajectories simslam_scenes simslam_core embree TBB::tbb)
+simslam_module(trajectories simslam_scenes simslam_core simslam_raycast embree TBB::tbb)

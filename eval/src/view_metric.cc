@@ -3,7 +3,6 @@
 // an Embree mesh or a voxelised GT cloud (see view_metric.h).
 #include "simslam/eval/view_metric.h"
 
-#include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -21,6 +20,7 @@
 #include "simslam/core/error.h"
 #include "simslam/eval/cloud_io.h"
 #include "simslam/eval/map_metric.h"
+#include "simslam/raycast/embree_scene.h"
 
 namespace simslam {
 namespace {
@@ -31,106 +31,24 @@ constexpr uint64_t kMaxVoxels = uint64_t{1} << 32;
 constexpr size_t kPointGrain = 8192;
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
+// The GT mesh in the shared Embree scene (raycast/), so Embree starts, and
+// fails, the same way here as in the renderer and the collision checker.
 class MeshRaycaster : public GroundTruthRaycaster {
  public:
   explicit MeshRaycaster(const PlyData& mesh) {
-    device_ = rtcNewDevice(nullptr);
-    if (!device_) throw InputError("embree: cannot create a device");
-    scene_ = rtcNewScene(device_);
-    // Watertight intersection: without it a ray through an edge shared by
-    // two triangles can slip through and report the surface behind, which
-    // here reads as a metre-sized map error at every mesh seam.
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
-    for (size_t i = 0; i < mesh.positions.size(); ++i)
-      std::memcpy(vertices + 3 * i, mesh.positions[i].data(), 12);
-    auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.faces.size()));
-    for (size_t f = 0; f < mesh.faces.size(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        const int v = mesh.faces[f][k];
-        if (v < 0 || static_cast<size_t>(v) >= mesh.positions.size()) {
-          rtcReleaseGeometry(geometry);
-          Release();
-          throw InputError("GT mesh: face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
-                           " of " + std::to_string(mesh.positions.size()));
-        }
-        indices[3 * f + k] = static_cast<uint32_t>(v);
-      }
-    }
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometry(scene_, geometry);
-    rtcReleaseGeometry(geometry);
-    rtcCommitScene(scene_);
+    scene_.AddTriangles(0, mesh.positions, mesh.faces);
+    scene_.Commit();
   }
-  ~MeshRaycaster() override { Release(); }
-  MeshRaycaster(const MeshRaycaster&) = delete;
-  MeshRaycaster& operator=(const MeshRaycaster&) = delete;
-
+  std::optional<float> Cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction) const override {
+    return scene_.Cast(origin, direction);
+  }
   void CastFrom(const Eigen::Vector3f& origin, const Eigen::Vector3f* directions, size_t count,
                 float* distances) const override {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (size_t begin = 0; begin < count; begin += 16) {
-      const size_t lanes = std::min<size_t>(16, count - begin);
-      alignas(64) int valid[16];
-      alignas(64) RTCRayHit16 packet;
-      for (size_t k = 0; k < 16; ++k) {
-        const bool on = k < lanes;
-        valid[k] = on ? -1 : 0;
-        const Eigen::Vector3f& d = directions[begin + (on ? k : 0)];
-        packet.ray.org_x[k] = origin.x();
-        packet.ray.org_y[k] = origin.y();
-        packet.ray.org_z[k] = origin.z();
-        packet.ray.dir_x[k] = d.x();
-        packet.ray.dir_y[k] = d.y();
-        packet.ray.dir_z[k] = d.z();
-        packet.ray.tnear[k] = 0.0f;
-        packet.ray.tfar[k] = kInfinity;
-        packet.ray.mask[k] = ~0u;
-        packet.ray.time[k] = 0.0f;
-        packet.ray.flags[k] = 0;
-        packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      }
-      rtcIntersect16(valid, scene_, &context, &packet);
-      for (size_t k = 0; k < lanes; ++k) {
-        distances[begin + k] =
-            packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? kInfinity : packet.ray.tfar[k];
-      }
-    }
-  }
-
-  std::optional<float> Cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction) const override {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    RTCRayHit rayhit{};
-    rayhit.ray.org_x = origin.x();
-    rayhit.ray.org_y = origin.y();
-    rayhit.ray.org_z = origin.z();
-    rayhit.ray.dir_x = direction.x();
-    rayhit.ray.dir_y = direction.y();
-    rayhit.ray.dir_z = direction.z();
-    rayhit.ray.tnear = 0.0f;
-    rayhit.ray.tfar = kInfinity;
-    rayhit.ray.mask = ~0u;
-    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene_, &context, &rayhit);
-    if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-    return rayhit.ray.tfar;
+    scene_.CastFrom(origin, directions, count, distances);
   }
 
  private:
-  void Release() {
-    if (scene_) rtcReleaseScene(scene_);
-    if (device_) rtcReleaseDevice(device_);
-    scene_ = nullptr;
-    device_ = nullptr;
-  }
-  RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
+  EmbreeScene scene_;
 };
 
 class VoxelRaycaster : public GroundTruthRaycaster {
@@ -301,6 +219,14 @@ void GroundTruthRaycaster::CastFrom(const Eigen::Vector3f& origin, const Eigen::
 
 std::unique_ptr<GroundTruthRaycaster> CreateMeshRaycaster(const PlyData& mesh) {
   if (mesh.faces.empty()) throw InputError("GT mesh has no faces; give the GT cloud to use voxels instead");
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.faces[f][k];
+      if (v < 0 || static_cast<size_t>(v) >= mesh.positions.size())
+        throw InputError("GT mesh: face " + std::to_string(f) + " refers to vertex " + std::to_string(v) + " of " +
+                         std::to_string(mesh.positions.size()));
+    }
+  }
   return std::make_unique<MeshRaycaster>(mesh);
 }
 

@@ -27,6 +27,7 @@
 #include "shading.h"
 #include "simslam/core/error.h"
 #include "simslam/core/rng.h"
+#include "simslam/raycast/embree_scene.h"
 
 namespace simslam {
 namespace {
@@ -329,10 +330,7 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
       ambient_(scene.ambient),
       needs_random_(options.samples_per_pixel > 1 || options.ao_samples > 0 ||
                     options.area_light_samples > 1) {
-  device_ = rtcNewDevice(nullptr);
-  if (!device_)
-    throw std::runtime_error("embree: cannot create a device (error " +
-                             std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  device_ = NewEmbreeDevice();
   scene_ = rtcNewScene(device_);
   // Upload happens once per scene and frames are many: spend on BVH quality.
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
@@ -398,10 +396,12 @@ EmbreeRenderer::EmbreeRenderer(const Scene& scene, const RenderOptions& options)
     rtcReleaseGeometry(geometry);
   }
   rtcCommitScene(scene_);
-  if (const RTCError error = rtcGetDeviceError(device_); error != RTC_ERROR_NONE) {
+  try {
+    CheckEmbree(device_, "scene upload failed");
+  } catch (const EmbreeError&) {
     rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
-    throw std::runtime_error("embree: scene upload failed (error " + std::to_string(error) + ")");
+    throw;
   }
   if (options_.light_culling && !options_.gt_only) {
     ScopedFlushDenormals flush_denormals;

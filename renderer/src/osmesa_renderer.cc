@@ -53,6 +53,7 @@
 #include "osmesa_shaders.h"
 #include "shading.h"
 #include "simslam/core/error.h"
+#include "simslam/raycast/embree_scene.h"
 #include "simslam/renderer/sensor.h"
 
 namespace simslam {
@@ -174,11 +175,10 @@ Eigen::Matrix4f ClipFromCamera(const CameraModel& camera) {
 
 // The light grid of the scene's lights. It needs a BVH, so the
 // non-emissive meshes (the occluders, as in the ray tracer) go into a
-// throwaway Embree scene; only the grid's cells are kept. Without an Embree
-// device every light reaches everywhere.
+// throwaway Embree scene; only the grid's cells are kept. EmbreeError when
+// Embree cannot start (an empty grid would silently light everything).
 LightGrid BuildLightGrid(const Scene& scene) {
-  RTCDevice device = rtcNewDevice(nullptr);
-  if (!device) return LightGrid();
+  RTCDevice device = NewEmbreeDevice();
   RTCScene bvh = rtcNewScene(device);
   rtcSetSceneFlags(bvh, RTC_SCENE_FLAG_ROBUST);
   for (const Mesh& mesh : scene.meshes) {
@@ -189,6 +189,13 @@ LightGrid BuildLightGrid(const Scene& scene) {
     rtcReleaseGeometry(geometry);
   }
   rtcCommitScene(bvh);
+  try {
+    CheckEmbree(device, "cannot build the light grid's BVH");
+  } catch (const EmbreeError&) {
+    rtcReleaseScene(bvh);
+    rtcReleaseDevice(device);
+    throw;
+  }
   std::vector<shading::LightShape> lights;
   for (const Light& light : scene.lights) lights.emplace_back(light);
   LightGrid grid(bvh, ~0u, lights, scene.Bounds());

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "simslam/core/error.h"
+#include "simslam/raycast/embree_scene.h"
 
 namespace simslam {
 namespace {
@@ -49,7 +50,7 @@ float ToEmbreeDistance(double d) {
 
 struct CollisionChecker::Impl {
   struct MeshData {
-    std::vector<Eigen::Vector3f> positions;  // one spare element: Embree reads 16 bytes per vertex
+    std::vector<Eigen::Vector3f> positions;
     std::vector<Eigen::Vector3i> triangles;
   };
   struct PointQueryState {
@@ -58,15 +59,11 @@ struct CollisionChecker::Impl {
     std::optional<ClosestPoint> best;
   };
 
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
+  // Robust traversal: poses graze walls at exactly the clearance, where the
+  // fast path's missed edge hits would read as free space.
+  EmbreeScene embree{EmbreeSceneOptions{.robust = true, .high_quality = true}};
   std::vector<MeshData> meshes;  // indexed like Scene::meshes (geometry id = mesh index)
   Box3 bounds;
-
-  ~Impl() {
-    if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
-  }
 
   static bool PointQueryCallback(RTCPointQueryFunctionArguments* args) {
     auto* state = static_cast<PointQueryState*>(args->userPtr);
@@ -84,32 +81,17 @@ struct CollisionChecker::Impl {
 };
 
 CollisionChecker::CollisionChecker(const Scene& scene) : impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice(nullptr);
-  SIMSLAM_CHECK(impl_->device != nullptr);
-  impl_->scene = rtcNewScene(impl_->device);
-  // Robust traversal: poses graze walls at exactly the clearance, where the
-  // fast path's missed edge hits would read as free space.
-  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
   impl_->meshes.resize(scene.meshes.size());
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
     if (mesh.triangles.empty() || mesh.positions.empty()) continue;
     Impl::MeshData& data = impl_->meshes[m];
     data.positions = mesh.positions;
-    data.positions.emplace_back(Eigen::Vector3f::Zero());
     data.triangles = mesh.triangles;
     for (const Eigen::Vector3f& p : mesh.positions) impl_->bounds.Extend(p);
-    RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, data.positions.data(),
-                               0, sizeof(Eigen::Vector3f), mesh.positions.size());
-    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, data.triangles.data(), 0,
-                               sizeof(Eigen::Vector3i), data.triangles.size());
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometryByID(impl_->scene, geometry, static_cast<unsigned>(m));
-    rtcReleaseGeometry(geometry);
+    impl_->embree.AddTriangles(static_cast<unsigned>(m), data.positions, data.triangles);
   }
-  rtcCommitScene(impl_->scene);
+  impl_->embree.Commit();
 }
 
 CollisionChecker::~CollisionChecker() = default;
@@ -134,7 +116,7 @@ std::optional<RayHit> CollisionChecker::CastRay(const Eigen::Vector3d& origin,
   rayhit.ray.mask = 0xFFFFFFFFu;
   rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &context, &rayhit);
+  rtcIntersect1(impl_->embree.scene(), &context, &rayhit);
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   const Eigen::Vector3d normal(rayhit.hit.Ng_x, rayhit.hit.Ng_y, rayhit.hit.Ng_z);
   return RayHit{rayhit.ray.tfar, normal.normalized(), static_cast<int>(rayhit.hit.geomID)};
@@ -150,7 +132,7 @@ std::optional<ClosestPoint> CollisionChecker::Closest(const Eigen::Vector3d& p, 
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   Impl::PointQueryState state{impl_.get(), p, std::nullopt};
-  rtcPointQuery(impl_->scene, &query, &context, &Impl::PointQueryCallback, &state);
+  rtcPointQuery(impl_->embree.scene(), &query, &context, &Impl::PointQueryCallback, &state);
   if (state.best && state.best->distance > max_distance) return std::nullopt;
   return state.best;
 }
