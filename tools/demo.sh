@@ -29,12 +29,21 @@ echo "== generate: a MAOMaps-like pair of overlapping sequences (configs/demo_pa
 
 echo
 echo "== slam: the RGB-D SLAM on both sequences of the pair, scored by eval"
-echo "   (AME view counts gaps of a 2 cm map at 320x240 against it: docs/slam.md, Known limits)"
 for seq in first second; do
   "$simslam" slam "$out/pair/$seq" --out "$out/slam/$seq" --quiet
   "$simslam" eval run "$out/pair/$seq" "$out/slam/$seq" --out "$out/slam/$seq/report" |
     grep -E "frames tracked|^ATE rmse|^AME_nn  |^AME view \(all\)"
 done
+echo
+echo "== explore: the robot explores the small apartment with the SLAM in the loop (300 steps)"
+"$simslam" explore "$(dirname "$0")/../configs/explore/small_apartment.yaml" --out "$out/explore" --steps 300 -q
+/usr/bin/python3 - "$out/explore/metrics.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+ate = "-" if m["ate_rmse_m"] is None else f"{1000 * m['ate_rmse_m']:.0f} mm"
+print(f"  {m['steps']} steps: coverage {100 * m['coverage']:.1f} % of {m['explorable_m2']:.1f} m^2 explorable, "
+      f"{m['collisions']} collisions, path {m['path_length_m']:.1f} m, SLAM ATE {ate}, grid IoU {m['grid_iou']:.2f}")
+PY
 echo
 echo "demo outputs in $(cd "$out" && pwd):"
 echo "  scene.ply              the default scene (open in MeshLab, CloudCompare, Open3D)"
@@ -45,3 +54,4 @@ echo "  pair/first, pair/second  TUM RGB-D sequences (rgb/, depth/, groundtruth.
 echo "  pair/pair.json         overlap IoU, trajectory lengths, point counts; gt_cloud_merged.ply, gt_grid_merged.pgm"
 echo "  slam/first, slam/second  SLAM runs: trajectory.txt, map.ply, grid.pgm, timing.json, run.json"
 echo "  slam/*/report/         metrics.json and report.html (open in a browser)"
+echo "  explore/               metrics.json, coverage.csv, coverage.png, topdown.png (GT grid, explored area, true and SLAM paths, frontiers), report.html"

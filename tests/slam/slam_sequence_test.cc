@@ -134,15 +134,13 @@ TEST_F(SlamSequenceTest, RecoversAfterTwentyBlackFrames) {
 }
 
 TEST_F(SlamSequenceTest, MapViewAmeUnderThreeCentimetresAndGridMatchesGroundTruth) {
-  // A 1 cm map from every pixel: the view metric's z-buffer splats each
-  // point over 5x5 pixels, which at this 320x240 camera leaves gaps between
-  // the points of the default 2 cm map on near surfaces, and points behind
-  // seen through the gaps score the occluder's distance (2 cm map: AME 7.7
-  // cm with a median of 9 mm; this map: 1.1 cm).
-  RunSlamOptions o;
-  o.slam.map.voxel_size = 0.01;
-  o.slam.map.pixel_stride = 1;
-  Run(Sequence(), "run", o);
+  // The default 2 cm map. Regression: the view metric's old z-buffer (5x5
+  // pixels per point) left gaps between its points on near surfaces at this
+  // 320x240 camera, and points behind, seen through them, scored the
+  // occluder's distance (AME 7.7 cm with a median of 9 mm; a 1 cm map from
+  // every pixel was needed to score 1.1 cm). Patches of the measured spacing
+  // make the score independent of the map's density.
+  Run(Sequence(), "run");
   const RunEvalResult eval = EvaluateRun(Sequence(), Path("run"));
   const double ame_all = eval.metrics["ame_view"]["all"]["rmse"].get<double>();
   EXPECT_LT(ame_all, kMaxAmeViewM);
