@@ -49,6 +49,7 @@ void BM_MonoProvider(benchmark::State& state) {
 BENCHMARK(BM_MonoProvider)
     ->Args({320, 0})
     ->Args({320, 1})
+    ->Args({640, 0})
     ->Args({640, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -127,21 +127,40 @@ ImageF32 GuidedFilter(const ImageRgb8& guide, const ImageF32& input, int radius_
   grey8.convertTo(grey, CV_32F, 1.0 / 255.0);
   cv::Mat p(size, CV_32F, const_cast<float*>(input.data.data()));
   // Normalised box means over (2r+1)^2 windows, replicated at the border.
+  // The per-pixel algebra runs in plain loops: OpenCV's matrix expressions
+  // allocate a temporary per operation and made the filter 10x slower.
   const cv::Size window(2 * radius_px + 1, 2 * radius_px + 1);
-  auto mean = [&window](const cv::Mat& m) {
-    cv::Mat out;
-    cv::boxFilter(m, out, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
-    return out;
+  auto mean = [&window](const cv::Mat& m, cv::Mat& out) {
+    cv::boxFilter(m, out, -1, window, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
   };
-  const cv::Mat mean_i = mean(grey), mean_p = mean(p);
-  const cv::Mat var_i = mean(grey.mul(grey)) - mean_i.mul(mean_i);
-  const cv::Mat cov_ip = mean(grey.mul(p)) - mean_i.mul(mean_p);
-  const cv::Mat a = cov_ip / (var_i + eps);
-  const cv::Mat b = mean_p - a.mul(mean_i);
+  cv::Mat mean_i, mean_p, corr_ii, corr_ip, product;
+  mean(grey, mean_i);
+  mean(p, mean_p);
+  cv::multiply(grey, grey, product);
+  mean(product, corr_ii);
+  cv::multiply(grey, p, product);
+  mean(product, corr_ip);
+  cv::Mat a(size, CV_32F), b(size, CV_32F);
+  const auto n = static_cast<size_t>(size.area());
+  const float* mi = mean_i.ptr<float>();
+  const float* mp = mean_p.ptr<float>();
+  const float* cii = corr_ii.ptr<float>();
+  const float* cip = corr_ip.ptr<float>();
+  float* pa = a.ptr<float>();
+  float* pb = b.ptr<float>();
+  const auto e = static_cast<float>(eps);
+  for (size_t i = 0; i < n; ++i) {
+    pa[i] = (cip[i] - mi[i] * mp[i]) / (cii[i] - mi[i] * mi[i] + e);
+    pb[i] = mp[i] - pa[i] * mi[i];
+  }
+  cv::Mat mean_a, mean_b;
+  mean(a, mean_a);
+  mean(b, mean_b);
   ImageF32 out(input.width, input.height, 1);
-  cv::Mat q(size, CV_32F, out.data.data());
-  const cv::Mat result = mean(a).mul(grey) + mean(b);
-  result.copyTo(q);  // same size and type: into out's pixels
+  const float* ma = mean_a.ptr<float>();
+  const float* mb = mean_b.ptr<float>();
+  const float* g = grey.ptr<float>();
+  for (size_t i = 0; i < n; ++i) out.data[i] = ma[i] * g[i] + mb[i];
   return out;
 }
 
