@@ -126,9 +126,8 @@ ImageF32 GuidedFilter(const ImageRgb8& guide, const ImageF32& input, int radius_
   cv::cvtColor(rgb, grey8, cv::COLOR_RGB2GRAY);
   grey8.convertTo(grey, CV_32F, 1.0 / 255.0);
   cv::Mat p(size, CV_32F, const_cast<float*>(input.data.data()));
-  // Normalised box means over (2r+1)^2 windows, replicated at the border.
-  // The per-pixel algebra runs in plain loops: OpenCV's matrix expressions
-  // allocate a temporary per operation and made the filter 10x slower.
+  // Normalised box means over (2r+1)^2 windows, replicated at the border;
+  // the per-pixel algebra in one loop each for a, b and q.
   const cv::Size window(2 * radius_px + 1, 2 * radius_px + 1);
   auto mean = [&window](const cv::Mat& m, cv::Mat& out) {
     cv::boxFilter(m, out, -1, window, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
