@@ -28,13 +28,14 @@ double WrapAngle(double a) {
 
 class FrontierPolicy : public ExplorationPolicy {
  public:
-  explicit FrontierPolicy(const PolicyOptions& options) : options_(options) {}
+  explicit FrontierPolicy(const PolicyOptions& options) : options_(options), local_(options.local) {}
 
   ExploreDecision Decide(const ExploreObservation& observation) override {
     const double dt_s =
         last_t_ns_ >= 0 && observation.t_ns > last_t_ns_ ? (observation.t_ns - last_t_ns_) * 1e-9 : step_s_;
     step_s_ = dt_s;
     last_t_ns_ = observation.t_ns;
+    UpdateLocalLayer(observation);
     ExploreDecision decision = DecideAt(observation);
     last_action_ = decision.action;
     if (decision.done) done_reason_ = decision.reason;
@@ -59,7 +60,7 @@ class FrontierPolicy : public ExplorationPolicy {
     history_.emplace_back(pose, observation.inliers);
     if (static_cast<int>(history_.size()) > options_.pose_history_length) history_.pop_front();
     if (!start_pose_) start_pose_ = pose;
-    UpdateMap(observation.grid);
+    UpdateMap(observation.grid, pose);
     if (observation.bumped) OnBump(pose);
     if (backoff_left_ > 0) {
       --backoff_left_;
@@ -98,16 +99,86 @@ class FrontierPolicy : public ExplorationPolicy {
     return Follow(pose);
   }
 
-  // Copies the grid when it changed (with the bump overlay), notes the change.
-  void UpdateMap(const OccupancyGrid* grid) {
-    if (grid == nullptr) return;
-    if (grid->width == seen_.width && grid->height == seen_.height && grid->origin == seen_.origin &&
-        grid->resolution == seen_.resolution && grid->cells == seen_.cells) {
-      return;
+  // Moves the local layer by the robot's motion since the last step (the
+  // SLAM's relative motion when it is believable, else the commanded one)
+  // and adds this frame's depth.
+  void UpdateLocalLayer(const ExploreObservation& observation) {
+    if (!options_.local.enabled) return;
+    const bool has_pose = observation.T_world_camera && observation.tracking != TrackingState::kLost;
+    const std::optional<PlanarPose> pose =
+        has_pose ? std::optional<PlanarPose>(ToPlanarPose(*observation.T_world_camera)) : std::nullopt;
+    PlanarMotion motion = CommandedMotion(observation.bumped);
+    const bool jumped = observation.tracking == TrackingState::kRelocalized ||
+                        observation.tracking == TrackingState::kNewSegment;
+    if (pose && local_pose_ && !jumped) {
+      const PlanarMotion slam_motion = RelativeMotion(*local_pose_, *pose);
+      if (std::hypot(slam_motion.forward_m, slam_motion.left_m) <= options_.local.max_step_motion_m &&
+          std::abs(slam_motion.yaw_rad) <= options_.local.max_step_turn_rad) {
+        motion = slam_motion;
+      }
     }
-    seen_ = *grid;
-    map_ = *grid;
+    local_pose_ = pose;
+    local_.Update(motion, observation.depth_z, observation.camera);
+  }
+
+  // What the last command should have done (odometry from the commands).
+  PlanarMotion CommandedMotion(bool bumped) const {
+    PlanarMotion motion;
+    switch (last_action_.kind) {
+      case ExploreAction::kForward:
+        motion.forward_m = bumped ? 0.0 : options_.controller.forward_step_m;
+        break;
+      case ExploreAction::kTurnLeft:
+        motion.yaw_rad = options_.controller.turn_step_rad;
+        break;
+      case ExploreAction::kTurnRight:
+        motion.yaw_rad = -options_.controller.turn_step_rad;
+        break;
+      case ExploreAction::kVelocity:
+        motion.forward_m = bumped ? 0.0 : last_action_.v_mps * step_s_;
+        motion.yaw_rad = last_action_.omega_radps * step_s_;
+        break;
+      case ExploreAction::kStop:
+        break;
+    }
+    return motion;
+  }
+
+  // Copies the grid when it changed, overlays the bump obstacles and the
+  // local layer's obstacles (at the current pose estimate, dilated by the
+  // layer's margin), notes the change.
+  void UpdateMap(const OccupancyGrid* grid, const PlanarPose& pose) {
+    bool grid_changed = false;
+    if (grid != nullptr &&
+        !(grid->width == seen_.width && grid->height == seen_.height && grid->origin == seen_.origin &&
+          grid->resolution == seen_.resolution && grid->cells == seen_.cells)) {
+      seen_ = *grid;
+      grid_changed = true;
+    }
+    if (seen_.width <= 0) return;
+    std::vector<size_t> marks;
+    if (options_.local.enabled) {
+      const int r = static_cast<int>(std::floor(options_.local.margin_m / seen_.resolution + 0.5));
+      for (const Eigen::Vector2d& p_world : local_.PointsWorld(pose, options_.local.mark_range_m)) {
+        int x = 0, y = 0;
+        if (!seen_.WorldToCell(p_world, &x, &y)) continue;
+        for (int dy = -r; dy <= r; ++dy) {
+          for (int dx = -r; dx <= r; ++dx) {
+            const int cx = x + dx, cy = y + dy;
+            if (dx * dx + dy * dy > r * r || cx < 0 || cy < 0 || cx >= seen_.width || cy >= seen_.height) continue;
+            marks.push_back(static_cast<size_t>(cy) * seen_.width + cx);
+          }
+        }
+      }
+      std::sort(marks.begin(), marks.end());
+      marks.erase(std::unique(marks.begin(), marks.end()), marks.end());
+    }
+    if (!grid_changed && marks == local_marks_) return;
+    local_marks_ = std::move(marks);
+    map_ = seen_;
     ApplyBumps();
+    if (grid_changed || frontier_map_.width != map_.width) frontier_map_ = map_;
+    for (const size_t i : local_marks_) map_.cells[i] = OccupancyGrid::kOccupied;
     map_changed_ = true;
   }
 
@@ -115,6 +186,7 @@ class FrontierPolicy : public ExplorationPolicy {
     for (const Eigen::Vector2d& p_world : bumps_) {
       int x = 0, y = 0;
       if (map_.WorldToCell(p_world, &x, &y)) map_.at(x, y) = OccupancyGrid::kOccupied;
+      if (frontier_map_.WorldToCell(p_world, &x, &y)) frontier_map_.at(x, y) = OccupancyGrid::kOccupied;
     }
   }
 
@@ -171,7 +243,10 @@ class FrontierPolicy : public ExplorationPolicy {
     FrontierOptions search = options_.frontier;
     search.min_frontier_size_m = std::min(search.min_frontier_size_m, options_.final_min_frontier_size_m);
     std::vector<Frontier> small;
-    for (Frontier& frontier : FindFrontiers(map_, Eigen::Vector2i(x, y), search, &*field_)) {
+    // Frontiers from the map without the local layer's marks: those follow
+    // the robot around, and a frontier they hid while near would come back
+    // when it leaves, and the goal would flip between the two.
+    for (Frontier& frontier : FindFrontiers(frontier_map_, Eigen::Vector2i(x, y), search, &*field_)) {
       if (!RetargetAroundBlacklist(&frontier)) continue;
       (frontier.size_m >= options_.frontier.min_frontier_size_m - 1e-9 ? frontiers_ : small).push_back(std::move(frontier));
     }
@@ -252,20 +327,53 @@ class FrontierPolicy : public ExplorationPolicy {
   }
 
   ExploreDecision Follow(const PlanarPose& pose) {
+    const double radius = options_.costmap.robot_radius_m;
     if (options_.mode == ActionMode::kContinuous) {
-      return Velocity(PurePursuit(pose, path_.points_world, options_.controller));
+      VelocityCommand command = PurePursuit(pose, path_.points_world, options_.controller);
+      if (options_.local.enabled && command.v_mps > 0.0) {
+        // Cap the speed so the robot can still brake before the local
+        // layer's margin: v T + v^2 / 2a <= free distance.
+        const double free = local_.FreeDistanceAhead(radius);
+        const double a = options_.local.brake_mps2, t = step_s_;
+        const double v_safe = std::isfinite(free) ? std::max(0.0, -a * t + std::sqrt(a * a * t * t + 2.0 * a * free))
+                                                  : command.v_mps;
+        if (v_safe < command.v_mps) {
+          const double scale = v_safe / command.v_mps;
+          command.v_mps = v_safe;
+          command.omega_radps *= scale;
+        }
+        if (command.v_mps < 0.05 * options_.controller.max_v_mps) {
+          // Blocked ahead: turn in place (towards the path, or away from the
+          // obstacle) and plan again around it.
+          force_rebuild_ = true;
+          return Turn(BlockedTurnSign(pose));
+        }
+      }
+      return Velocity(command);
     }
     const DiscreteAction action = DiscreteStep(pose, path_.points_world, options_.controller);
-    if (action == DiscreteAction::kForward && ForwardBlocked(pose)) {
-      // The path and the heading disagree with the costmap (the path started
-      // off the robot's cell, or the map moved): turn towards the path and
-      // plan again from here.
+    const bool local_blocked = action == DiscreteAction::kForward && options_.local.enabled &&
+                               local_.ForwardBlocked(options_.controller.forward_step_m, radius);
+    if (local_blocked || (action == DiscreteAction::kForward && ForwardBlocked(pose))) {
+      // The path and the heading disagree with the costmap or with what the
+      // sensor sees now (the path started off the robot's cell, the map
+      // moved, or the map is wrong here): turn and plan again from here.
       force_rebuild_ = true;
-      const Eigen::Vector2d target =
-          LookaheadPoint(pose, path_.points_world, std::max(options_.controller.lookahead_m, options_.controller.forward_step_m));
-      return Discrete(HeadingError(pose, target) >= 0.0 ? DiscreteAction::kTurnLeft : DiscreteAction::kTurnRight);
+      return Discrete(BlockedTurnSign(pose) >= 0.0 ? DiscreteAction::kTurnLeft : DiscreteAction::kTurnRight);
     }
     return Discrete(action == DiscreteAction::kStop ? DiscreteAction::kTurnLeft : action);
+  }
+
+  // Which way to turn when forward is refused: towards the path when it
+  // bends away, else away from the nearest local obstacle ahead.
+  double BlockedTurnSign(const PlanarPose& pose) const {
+    const Eigen::Vector2d target =
+        LookaheadPoint(pose, path_.points_world, std::max(options_.controller.lookahead_m, options_.controller.forward_step_m));
+    const double error = HeadingError(pose, target);
+    if (std::abs(error) > 0.5 * TurnPerStep() || !options_.local.enabled) return error >= 0.0 ? 1.0 : -1.0;
+    const double away = local_.TurnAwaySign(options_.costmap.robot_radius_m);
+    if (away != 0.0) return away;
+    return error >= 0.0 ? 1.0 : -1.0;
   }
 
   // A forward step that moves closer to an obstacle than the robot radius
@@ -454,6 +562,9 @@ class FrontierPolicy : public ExplorationPolicy {
   }
 
   PolicyOptions options_;
+  LocalObstacleLayer local_;
+  std::optional<PlanarPose> local_pose_;  // the pose the local layer last moved to
+  std::vector<size_t> local_marks_;       // map cells its obstacles occupy now
   int64_t last_t_ns_ = -1;
   double step_s_ = kDefaultStepS;
   ExploreAction last_action_;
@@ -462,6 +573,7 @@ class FrontierPolicy : public ExplorationPolicy {
 
   // The map: the last grid seen, and the one planned on (with bump obstacles).
   OccupancyGrid seen_, map_;
+  OccupancyGrid frontier_map_;  // map_ without the local layer's marks: what frontiers are searched on
   bool map_changed_ = false;
   bool built_ = false;
   bool force_rebuild_ = false;

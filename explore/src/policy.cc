@@ -31,7 +31,10 @@ bool PolicyOptions::IsValid(std::string* why) const {
     if (why) *why = message;
     return false;
   };
-  if (!costmap.IsValid(why) || !planner.IsValid(why) || !frontier.IsValid(why) || !controller.IsValid(why)) return false;
+  if (!costmap.IsValid(why) || !planner.IsValid(why) || !frontier.IsValid(why) || !controller.IsValid(why) ||
+      !local.IsValid(why)) {
+    return false;
+  }
   if (replan_interval_steps < 1) return fail("replan_interval_steps: must be >= 1");
   if (!(goal_hysteresis >= 0.0)) return fail("goal_hysteresis: must be >= 0");
   if (progress_timeout_steps < 1) return fail("progress_timeout_steps: must be >= 1");

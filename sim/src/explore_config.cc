@@ -160,6 +160,13 @@ void FillPolicyOptions(ExploreConfig* config) {
   p.controller.max_omega_radps = config->robot.drive.max_angular_speed;
   p.controller.forward_step_m = config->robot.forward_step;
   p.controller.turn_step_rad = config->robot.turn_step;
+  // The local obstacle layer: the camera's nominal mount, the robot's band
+  // (from half the blocking height, so floor noise stays out and low
+  // obstacles are kept), its braking.
+  p.local.camera_height_m = config->robot.camera_height;
+  p.local.min_height_m = 0.5 * config->robot.obstacle_min_height;
+  p.local.max_height_m = config->robot.height;
+  p.local.brake_mps2 = config->robot.drive.max_acceleration;
 }
 
 }  // namespace

@@ -401,6 +401,9 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
       observation.step = step;
       observation.t_ns = t_ns;
       observation.bumped = bumped;
+      // The live sensor, as the SLAM got it: the policy's local obstacle layer.
+      observation.depth_z = &depth_m;
+      observation.camera = &config.camera;
       if (recorder) std::tie(observation.rgb_path, observation.depth_path) = recorder->Add(t_ns, frame, depth_seen, T_world_camera);
       if (slam_pose) {
         const Clock::time_point slam_start = Clock::now();

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <numbers>
 
 #include "simslam/core/error.h"
@@ -375,6 +376,105 @@ TEST(RandomPolicy, BouncesAndIsSeeded) {
   };
   EXPECT_EQ(actions(42), actions(42));
   EXPECT_NE(actions(42), actions(43));
+}
+
+// A level depth camera at camera_z above the floor at `pose`, in front of a
+// wall x = wall_x (world) that reaches from the floor to above the camera:
+// depth_z per pixel is the wall's, or the floor's where the ray meets the
+// floor first, or 0 (nothing within range) where it never meets the wall.
+ImageF32 WallDepth(const CameraModel& camera, const PlanarPose& pose, double camera_z, double wall_x) {
+  ImageF32 depth(camera.width, camera.height, 1);
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const Eigen::Vector3d ray = camera.Unproject(Eigen::Vector2d(u, v));  // z = 1
+      // Horizontal direction of the ray in the world (forward 1, left -x).
+      const double dir_x = std::cos(pose.yaw) * 1.0 - std::sin(pose.yaw) * -ray.x();
+      double z = dir_x > 1e-9 ? (wall_x - pose.position.x()) / dir_x : std::numeric_limits<double>::infinity();
+      if (ray.y() > 0.0) z = std::min(z, camera_z / ray.y());  // the floor
+      depth.at(u, v) = z <= 8.0 ? static_cast<float>(z) : 0.0f;
+    }
+  }
+  return depth;
+}
+
+// Regression for issue 13's collisions with the SLAM pose: the map the
+// policy plans on can be wrong near a wall (drift, a relocalisation); the
+// depth frame is not. A wall that only the depth image shows, with the grid
+// all free up to a frontier behind it, must stop the robot before contact.
+TEST(FrontierPolicy, AWallOnlyInTheDepthImageStopsTheRobotBeforeContact) {
+  constexpr double kCameraZ = 0.5, kWallX = 1.0, kRadius = 0.18;
+  const CameraModel camera = CameraModel::FromHfov(160, 120, 90.0 * kDeg);
+  OccupancyGrid grid(160, 120, kRes, Eigen::Vector2d(-1.0, -1.0));
+  for (int y = 0; y < grid.height; ++y) {
+    for (int x = 0; x < grid.width; ++x) {
+      grid.at(x, y) = grid.CellCenter(x, y).x() < 4.0 ? OccupancyGrid::kFree : OccupancyGrid::kUnknown;
+    }
+  }
+  for (const bool layer : {true, false}) {
+    PolicyOptions options;
+    options.local.enabled = layer;
+    options.local.camera_height_m = kCameraZ;
+    std::unique_ptr<ExplorationPolicy> policy = CreatePolicy("frontier", options);
+    PlanarPose pose;
+    pose.position = Eigen::Vector2d(0.0, 2.0);
+    double max_x = pose.position.x();
+    int contacts = 0;
+    for (int step = 0; step < 60; ++step) {
+      const ImageF32 depth = WallDepth(camera, pose, kCameraZ, kWallX);
+      ExploreObservation observation;
+      observation.step = step;
+      observation.t_ns = step * 100000000LL;
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(pose.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                                R_world_cvcamera_looking_x();
+      observation.T_world_camera = SE3d(R, Eigen::Vector3d(pose.position.x(), pose.position.y(), kCameraZ));
+      observation.grid = &grid;
+      observation.inliers = 100;
+      observation.depth_z = &depth;
+      observation.camera = &camera;
+      const ExploreDecision decision = policy->Decide(observation);
+      ASSERT_FALSE(decision.done) << decision.reason;
+      if (decision.action.kind == ExploreAction::kTurnLeft) pose.yaw += 10 * kDeg;
+      if (decision.action.kind == ExploreAction::kTurnRight) pose.yaw -= 10 * kDeg;
+      if (decision.action.kind == ExploreAction::kForward) {
+        pose.position += 0.25 * Eigen::Vector2d(std::cos(pose.yaw), std::sin(pose.yaw));
+        if (pose.position.x() + kRadius > kWallX) {  // contact: stopped at the wall
+          pose.position.x() = kWallX - kRadius;
+          ++contacts;
+        }
+      }
+      max_x = std::max(max_x, pose.position.x());
+    }
+    if (layer) {
+      EXPECT_EQ(contacts, 0);
+      EXPECT_LE(max_x + kRadius, kWallX - 0.02);  // the margin kept, not just no contact
+    } else {
+      EXPECT_GT(contacts, 0) << "without the layer the grid-only policy drives into the wall";
+    }
+  }
+}
+
+TEST(LocalObstacleLayer, MemoryFollowsTheMotionAndForgetsOldFrames) {
+  LocalLayerOptions options;
+  options.camera_height_m = 0.5;
+  options.memory_frames = 3;
+  LocalObstacleLayer layer(options);
+  const CameraModel camera = CameraModel::FromHfov(160, 120, 90.0 * kDeg);
+  const ImageF32 depth = WallDepth(camera, PlanarPose(), 0.5, 1.0);  // a wall 1 m ahead
+  layer.Update(PlanarMotion(), &depth, &camera);
+  ASSERT_FALSE(layer.points_body().empty());
+  for (const Eigen::Vector2d& p : layer.points_body()) EXPECT_NEAR(p.x(), 1.0, 1e-4);
+  EXPECT_NEAR(layer.FreeDistanceAhead(0.18), 1.0 - 0.23, 1e-3);
+  // Turn 90 degrees left without a frame: the wall is now on the right.
+  PlanarMotion turn;
+  turn.yaw_rad = 0.5 * std::numbers::pi;
+  layer.Update(turn, nullptr, nullptr);
+  ASSERT_FALSE(layer.points_body().empty());
+  for (const Eigen::Vector2d& p : layer.points_body()) EXPECT_NEAR(p.y(), -1.0, 1e-4);
+  EXPECT_TRUE(std::isinf(layer.FreeDistanceAhead(0.18)));
+  layer.Update(PlanarMotion(), nullptr, nullptr);
+  EXPECT_FALSE(layer.points_body().empty());
+  layer.Update(PlanarMotion(), nullptr, nullptr);  // the frame with the wall is the fourth newest now
+  EXPECT_TRUE(layer.points_body().empty());
 }
 
 TEST(CreatePolicy, UnknownNameListsTheValidOnes) {

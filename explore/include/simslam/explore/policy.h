@@ -2,7 +2,7 @@
 // exploration on the SLAM's map, a random bounce walker (baseline) and an
 // external program speaking a line protocol (docs/explore.md). A policy sees
 // only what a real robot would: its SLAM's pose and grid, the tracking state,
-// a bump sensor and the clock.
+// the current depth image and intrinsics, a bump sensor and the clock.
 #pragma once
 
 #include <cstdint>
@@ -11,11 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "simslam/core/camera.h"
 #include "simslam/core/grid.h"
+#include "simslam/core/image.h"
 #include "simslam/core/pose.h"
 #include "simslam/explore/controller.h"
 #include "simslam/explore/costmap.h"
 #include "simslam/explore/frontier.h"
+#include "simslam/explore/local_layer.h"
 #include "simslam/explore/planner.h"
 #include "simslam/slam/slam.h"
 
@@ -42,6 +45,11 @@ struct ExploreObservation {
   int inliers = 0;   // map points that supported its pose (TrackResult::inliers)
   const OccupancyGrid* grid = nullptr;  // the live map (SLAM's); may be empty early on
   bool bumped = false;                  // the last motion was stopped by contact (a bump sensor)
+  // This step's depth_z image (metres, 0 = no measurement; what the SLAM was
+  // given, after the sensor model) and its camera: the live sensor for the
+  // frontier policy's local obstacle layer. Either may be null.
+  const ImageF32* depth_z = nullptr;
+  const CameraModel* camera = nullptr;
   std::string rgb_path, depth_path;     // files of this step's images, for external agents (may be empty)
   std::string grid_path;                // the grid as a map_server YAML, for external agents (may be empty)
 };
@@ -71,6 +79,10 @@ struct PolicyOptions {
   PlannerOptions planner;
   FrontierOptions frontier;
   ControllerOptions controller;
+  // Obstacles from the current depth frame (and the last few), in the robot
+  // frame: marked in the map planned on at the current pose estimate, and an
+  // emergency stop for forward motion into them (local_layer.h).
+  LocalLayerOptions local;
 
   // Frontiers, costmap and distance field are rebuilt when the grid changed
   // and this many steps passed since the last rebuild (a keyframe changes the
