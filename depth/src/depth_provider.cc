@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "simslam/core/error.h"
 #include "simslam/depth/mono_depth_model.h"
@@ -19,6 +20,58 @@ void CheckSize(const char* what, int w, int h, const CameraModel& camera) {
     throw InputError(std::string(what) + " is " + SizeText(w, h) + ", the camera is " +
                      SizeText(camera.width, camera.height));
   }
+}
+
+// The guided filter's work images, kept between frames: glibc hands
+// megabyte buffers back to the kernel on free, and faulting fresh pages in
+// every frame cost 10x the filter itself (40 ms instead of 4 at 640x480).
+struct GuidedFilterBuffers {
+  cv::Mat grey8, grey, mean_i, mean_p, corr_ii, corr_ip, product, a, b, mean_a, mean_b;
+};
+
+void GuidedFilterInto(const ImageRgb8& guide, const ImageF32& input, int radius_px, double eps,
+                      GuidedFilterBuffers& w, ImageF32* out) {
+  SIMSLAM_CHECK(guide.width == input.width && guide.height == input.height && input.channels == 1);
+  const cv::Size size(input.width, input.height);
+  cv::Mat rgb(size, CV_8UC3, const_cast<uint8_t*>(guide.data.data()));
+  cv::cvtColor(rgb, w.grey8, cv::COLOR_RGB2GRAY);
+  w.grey8.convertTo(w.grey, CV_32F, 1.0 / 255.0);
+  cv::Mat p(size, CV_32F, const_cast<float*>(input.data.data()));
+  // Normalised box means over (2r+1)^2 windows, replicated at the border;
+  // the per-pixel algebra in one loop each for a, b and q.
+  const cv::Size window(2 * radius_px + 1, 2 * radius_px + 1);
+  auto mean = [&window](const cv::Mat& m, cv::Mat& result) {
+    cv::boxFilter(m, result, -1, window, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
+  };
+  mean(w.grey, w.mean_i);
+  mean(p, w.mean_p);
+  cv::multiply(w.grey, w.grey, w.product);
+  mean(w.product, w.corr_ii);
+  cv::multiply(w.grey, p, w.product);
+  mean(w.product, w.corr_ip);
+  w.a.create(size, CV_32F);
+  w.b.create(size, CV_32F);
+  const auto n = static_cast<size_t>(size.area());
+  const float* mi = w.mean_i.ptr<float>();
+  const float* mp = w.mean_p.ptr<float>();
+  const float* cii = w.corr_ii.ptr<float>();
+  const float* cip = w.corr_ip.ptr<float>();
+  float* pa = w.a.ptr<float>();
+  float* pb = w.b.ptr<float>();
+  const auto e = static_cast<float>(eps);
+  for (size_t i = 0; i < n; ++i) {
+    pa[i] = (cip[i] - mi[i] * mp[i]) / (cii[i] - mi[i] * mi[i] + e);
+    pb[i] = mp[i] - pa[i] * mi[i];
+  }
+  mean(w.a, w.mean_a);
+  mean(w.b, w.mean_b);
+  if (out->width != input.width || out->height != input.height || out->channels != 1) {
+    *out = ImageF32(input.width, input.height, 1);
+  }
+  const float* ma = w.mean_a.ptr<float>();
+  const float* mb = w.mean_b.ptr<float>();
+  const float* g = w.grey.ptr<float>();
+  for (size_t i = 0; i < n; ++i) out->data[i] = ma[i] * g[i] + mb[i];
 }
 
 // gt and sensor: which channel is read is the sequence reader's business;
@@ -71,7 +124,10 @@ class MonoDepthProvider : public DepthProvider {
     cv::Mat y_mat(h, w, CV_32F, const_cast<float*>(y.data.data()));
     cv::Mat log_mat(rgb.height, rgb.width, CV_32F, log_depth.data.data());
     cv::resize(y_mat, log_mat, log_mat.size(), 0, 0, cv::INTER_LINEAR);
-    if (options_.refine) log_depth = GuidedFilter(rgb, log_depth, radius_px_, options_.refine_eps);
+    if (options_.refine) {
+      GuidedFilterInto(rgb, log_depth, radius_px_, options_.refine_eps, filter_buffers_, &refined_);
+      std::swap(log_depth, refined_);
+    }
 
     const float max_depth = static_cast<float>(model_.max_depth_m());
     const float scale = static_cast<float>(depth_per_unit_);
@@ -88,6 +144,8 @@ class MonoDepthProvider : public DepthProvider {
   MonoDepthModel model_;
   double depth_per_unit_ = 1.0;  // exp(y) -> metres for this camera
   int radius_px_ = 1;
+  GuidedFilterBuffers filter_buffers_;
+  ImageF32 refined_;  // the filter's output, swapped with the frame's buffer
 };
 
 }  // namespace
@@ -119,47 +177,9 @@ std::unique_ptr<DepthProvider> CreateDepthProvider(const std::string& name, cons
 }
 
 ImageF32 GuidedFilter(const ImageRgb8& guide, const ImageF32& input, int radius_px, double eps) {
-  SIMSLAM_CHECK(guide.width == input.width && guide.height == input.height && input.channels == 1);
-  const cv::Size size(input.width, input.height);
-  cv::Mat rgb(size, CV_8UC3, const_cast<uint8_t*>(guide.data.data()));
-  cv::Mat grey8, grey;
-  cv::cvtColor(rgb, grey8, cv::COLOR_RGB2GRAY);
-  grey8.convertTo(grey, CV_32F, 1.0 / 255.0);
-  cv::Mat p(size, CV_32F, const_cast<float*>(input.data.data()));
-  // Normalised box means over (2r+1)^2 windows, replicated at the border;
-  // the per-pixel algebra in one loop each for a, b and q.
-  const cv::Size window(2 * radius_px + 1, 2 * radius_px + 1);
-  auto mean = [&window](const cv::Mat& m, cv::Mat& out) {
-    cv::boxFilter(m, out, -1, window, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
-  };
-  cv::Mat mean_i, mean_p, corr_ii, corr_ip, product;
-  mean(grey, mean_i);
-  mean(p, mean_p);
-  cv::multiply(grey, grey, product);
-  mean(product, corr_ii);
-  cv::multiply(grey, p, product);
-  mean(product, corr_ip);
-  cv::Mat a(size, CV_32F), b(size, CV_32F);
-  const auto n = static_cast<size_t>(size.area());
-  const float* mi = mean_i.ptr<float>();
-  const float* mp = mean_p.ptr<float>();
-  const float* cii = corr_ii.ptr<float>();
-  const float* cip = corr_ip.ptr<float>();
-  float* pa = a.ptr<float>();
-  float* pb = b.ptr<float>();
-  const auto e = static_cast<float>(eps);
-  for (size_t i = 0; i < n; ++i) {
-    pa[i] = (cip[i] - mi[i] * mp[i]) / (cii[i] - mi[i] * mi[i] + e);
-    pb[i] = mp[i] - pa[i] * mi[i];
-  }
-  cv::Mat mean_a, mean_b;
-  mean(a, mean_a);
-  mean(b, mean_b);
-  ImageF32 out(input.width, input.height, 1);
-  const float* ma = mean_a.ptr<float>();
-  const float* mb = mean_b.ptr<float>();
-  const float* g = grey.ptr<float>();
-  for (size_t i = 0; i < n; ++i) out.data[i] = ma[i] * g[i] + mb[i];
+  GuidedFilterBuffers buffers;
+  ImageF32 out;
+  GuidedFilterInto(guide, input, radius_px, eps, buffers, &out);
   return out;
 }
 
