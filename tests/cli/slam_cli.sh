@@ -53,7 +53,7 @@ cp -r "$tmp/seq" "$tmp/pair/second"
 [ -s "$tmp/pair_run/first/run.json" ] && [ -s "$tmp/pair_run/second/run.json" ] || fail "pair: $(cat "$tmp/stdout")"
 
 expect_bad "missing sequence" "nowhere: not a folder" "$tmp/nowhere" --out "$tmp/x"
-expect_bad "mono depth" "--depth mono: .*not part of simslam yet" "$tmp/seq" --out "$tmp/x" --depth mono
+expect_bad "mono depth" "--depth mono: needs --depth-model PATH" "$tmp/seq" --out "$tmp/x" --depth mono
 expect_bad "unknown depth" "--depth: unknown source 'lidar'" "$tmp/seq" --out "$tmp/x" --depth lidar
 expect_bad "bad camera" "--camera: fx and fy must be > 0" "$tmp/seq" --out "$tmp/x" --camera "320 240 0 0 160 120"
 printf 'tracking:\n  min_inliers: 2\n' >"$tmp/bad.yaml"
