@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "config_checks.h"
 #include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
@@ -14,6 +15,9 @@
 namespace simslam {
 namespace {
 
+using config_checks::Number;
+using config_checks::Validate;
+
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kMaxImageSide = 4096;
 constexpr int kMaxSteps = 10000000;
@@ -21,24 +25,6 @@ constexpr int kMaxSteps = 10000000;
 bool Fail(std::string* why, const std::string& message) {
   if (why) *why = message;
   return false;
-}
-
-double Number(const ConfigNode& node, const std::string& key, double fallback) {
-  const double value = node.Get<double>(key, fallback);
-  if (!std::isfinite(value)) node[key].Fail("must be finite");
-  return value;
-}
-
-// Options structs validate themselves; their message names the field, which
-// is mapped back onto the config key so the error carries its line.
-template <typename Options>
-void Validate(const ConfigNode& node, const Options& options) {
-  std::string why;
-  if (options.IsValid(&why)) return;
-  const size_t colon = why.find(": ");
-  const std::string field = why.substr(0, colon);
-  if (colon != std::string::npos && node.Has(field)) node[field].Fail(why.substr(colon + 2));
-  node.Fail(why);
 }
 
 // Explore cameras are level pinholes: a size and a field of view.

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "config_checks.h"
 #include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
@@ -17,6 +18,9 @@
 namespace simslam {
 namespace {
 
+using config_checks::Number;
+using config_checks::Validate;
+
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kMaxSets = 100000;
 constexpr int kMaxImageSide = 16384;
@@ -24,12 +28,6 @@ constexpr int kMaxImageSide = 16384;
 bool Fail(std::string* why, const std::string& message) {
   if (why) *why = message;
   return false;
-}
-
-double Number(const ConfigNode& node, const std::string& key, double fallback) {
-  const double value = node.Get<double>(key, fallback);
-  if (!std::isfinite(value)) node[key].Fail("must be finite");
-  return value;
 }
 
 double Positive(const ConfigNode& node, const std::string& key, double fallback) {
@@ -42,18 +40,6 @@ double NonNegative(const ConfigNode& node, const std::string& key, double fallba
   const double value = Number(node, key, fallback);
   if (!(value >= 0.0)) node[key].Fail("must be >= 0");
   return value;
-}
-
-// Options structs validate themselves; their message names the field, which
-// we map back onto the config key so the error carries its line.
-template <typename Options>
-void Validate(const ConfigNode& node, const Options& options) {
-  std::string why;
-  if (options.IsValid(&why)) return;
-  const size_t colon = why.find(": ");
-  const std::string field = why.substr(0, colon);
-  if (colon != std::string::npos && node.Has(field)) node[field].Fail(why.substr(colon + 2));
-  node.Fail(why);
 }
 
 CameraModel ParseCamera(const ConfigNode& node) {
