@@ -37,13 +37,6 @@ done
 echo
 echo "== explore: the robot explores the small apartment with the SLAM in the loop (300 steps)"
 "$simslam" explore "$(dirname "$0")/../configs/explore/small_apartment.yaml" --out "$out/explore" --steps 300 -q
-/usr/bin/python3 - "$out/explore/metrics.json" <<'PY'
-import json, sys
-m = json.load(open(sys.argv[1]))
-ate = "-" if m["ate_rmse_m"] is None else f"{1000 * m['ate_rmse_m']:.0f} mm"
-print(f"  {m['steps']} steps: coverage {100 * m['coverage']:.1f} % of {m['explorable_m2']:.1f} m^2 explorable, "
-      f"{m['collisions']} collisions, path {m['path_length_m']:.1f} m, SLAM ATE {ate}, grid IoU {m['grid_iou']:.2f}")
-PY
 echo
 echo "demo outputs in $(cd "$out" && pwd):"
 echo "  scene.ply              the default scene (open in MeshLab, CloudCompare, Open3D)"
