@@ -84,6 +84,21 @@ for pick in ("first", "last", "closest", "all"):
     assert d[pick]["rme"] < 1e-5, d[pick]
 PY
 
+# The MAOMaps-compatible mode on the same wall: each map point is its own
+# 5 cm voxel, and its GT correspondence the wall's voxel on the same ray.
+"$simslam" eval view --map "$tmp/wall_map.xyz" --est "$tmp/view_est.txt" --gt "$tmp/view_gt.txt" \
+  --gt-surface "$tmp/wall.ply" --camera "640 480 525 525 319.5 239.5" --visibility maomaps \
+  --json "$tmp/maomaps.json" >/dev/null
+/usr/bin/python3 - "$tmp/maomaps.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["kind"] == "view_maomaps" and d["est_voxels"] == 121, d
+assert d["not_visible"] == 0 and d["all"]["pairs"] >= 121, d
+# The estimated cameras are 0.1 m off: the true ray through the same pixel
+# meets the wall 0.1 m away, give or take a voxel.
+assert abs(d["all"]["abs_mean"] - 0.1) < 0.05, d["all"]
+PY
+
 # Bad input: exit 2 and one line on stderr naming the problem.
 expect_bad() {
   local pattern=$1
