@@ -23,7 +23,8 @@ void BM_NetworkForward(benchmark::State& state) {
   MonoDepthModel model(kModel, kThreads);
   const ImageRgb8 rgb = Gradient(model.input_width(), model.input_height());
   for (auto _ : state) benchmark::DoNotOptimize(model.Forward(rgb));
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(std::to_string(model.input_width()) + "x" + std::to_string(model.input_height()));
 }
 BENCHMARK(BM_NetworkForward)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -43,7 +44,8 @@ void BM_MonoProvider(benchmark::State& state) {
   const auto provider = CreateDepthProvider("mono", camera, options);
   const ImageRgb8 rgb = Gradient(w, h);
   for (auto _ : state) benchmark::DoNotOptimize(provider->Depth(rgb, {}));
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(std::to_string(w) + "x" + std::to_string(h) + (options.refine ? " refined" : " raw"));
 }
 BENCHMARK(BM_MonoProvider)

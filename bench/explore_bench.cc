@@ -49,13 +49,15 @@ OccupancyGrid HalfExploredApartment() {
     }
   }
   for (int y = 0; y < 400; ++y) {
-    for (int x = 0; x < 200 + (y % 80 < 50 && y % 80 >= 30 ? 30 : 0); ++x) grid.at(x, y) = truth[static_cast<size_t>(y) * 400 + x];
+    for (int x = 0; x < 200 + (y % 80 < 50 && y % 80 >= 30 ? 30 : 0); ++x)
+      grid.at(x, y) = truth[static_cast<size_t>(y) * 400 + x];
   }
   return grid;
 }
 
 SE3d CameraAt(double x, double y, double yaw) {
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_world_cvcamera_looking_x();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_world_cvcamera_looking_x();
   return SE3d(R, Eigen::Vector3d(x, y, 0.5));
 }
 

@@ -28,7 +28,8 @@ void RunLoop(benchmark::State& state, const char* pose, bool deterministic = tru
   overrides.steps = Steps();
   overrides.pose = pose;
   // This file's folder's parent is the source tree (CMake compiles by absolute path).
-  const fs::path config_path = fs::path(__FILE__).parent_path().parent_path() / "configs/explore/small_apartment.yaml";
+  const fs::path config_path =
+      fs::path(__FILE__).parent_path().parent_path() / "configs/explore/small_apartment.yaml";
   ExploreConfig config = LoadExploreConfig(config_path.string(), overrides);
   config.deterministic = deterministic;
   config.slam.local_ba.threaded = !deterministic;

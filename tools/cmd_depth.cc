@@ -35,19 +35,23 @@ void RunDepth(DepthArgs& args) {
   const fs::path seq(args.seq), out(args.out);
   std::error_code ec;
   if (!fs::is_directory(seq, ec)) throw InputError(args.seq + ": not a folder");
-  if (!fs::is_regular_file(seq / "calibration.yaml", ec)) throw InputError(args.seq + ": no calibration.yaml");
+  if (!fs::is_regular_file(seq / "calibration.yaml", ec))
+    throw InputError(args.seq + ": no calibration.yaml");
   const CameraModel camera = ReadSequenceCalibration((seq / "calibration.yaml").string()).camera;
   std::vector<SequenceFrame> frames = ReadSequenceFrames(args.seq);
   if (frames.empty()) throw InputError(args.seq + ": the sequence lists no frames");
-  if (args.max_frames > 0 && static_cast<int>(frames.size()) > args.max_frames) frames.resize(args.max_frames);
+  if (args.max_frames > 0 && static_cast<int>(frames.size()) > args.max_frames)
+    frames.resize(args.max_frames);
   // Only an earlier output (depth.txt) is overwritten without --force.
   if (fs::exists(out, ec) && !fs::is_empty(out, ec) && !fs::exists(out / "depth.txt", ec) && !args.force) {
-    throw InputError(args.out + ": folder is not empty and holds no depth output (depth.txt); "
+    throw InputError(args.out +
+                     ": folder is not empty and holds no depth output (depth.txt); "
                      "choose another --out or pass --force");
   }
   const std::unique_ptr<DepthProvider> provider = CreateDepthProvider("mono", camera, args.provider);
 
-  std::string list = "# simslam depth: depth_z predicted by " + args.provider.model_path + "\n# timestamp filename\n";
+  std::string list =
+      "# simslam depth: depth_z predicted by " + args.provider.model_path + "\n# timestamp filename\n";
   std::vector<double> ms;
   {
     Progress progress("depth " + seq.filename().string(), static_cast<int>(frames.size()), !args.quiet);
@@ -55,7 +59,8 @@ void RunDepth(DepthArgs& args) {
       const ImageRgb8 rgb = ReadImageRgb8(frame.rgb_path);
       const auto start = std::chrono::steady_clock::now();
       const ImageF32 depth_z = provider->Depth(rgb, ImageF32());
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
       // Named after the RGB frame it was predicted from: in simslam's
       // datasets that is the GT depth's name too, which eval depth matches by.
       const std::string name = "depth/" + fs::path(frame.rgb_path).filename().string();
@@ -68,18 +73,20 @@ void RunDepth(DepthArgs& args) {
   }
   WriteFileAtomic((out / "depth.txt").string(), list);
   std::sort(ms.begin(), ms.end());
-  std::printf("%s: %zu frames, median %.1f ms per frame (network + resize%s)\n", args.out.c_str(), frames.size(),
-              ms[ms.size() / 2], args.provider.refine ? " + guided filter" : "");
+  std::printf("%s: %zu frames, median %.1f ms per frame (network + resize%s)\n", args.out.c_str(),
+              frames.size(), ms[ms.size() / 2], args.provider.refine ? " + guided filter" : "");
 }
 
 }  // namespace
 
 void RegisterDepthCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "depth", "Predict depth from a sequence's RGB with the monocular network, as a TUM depth folder (docs/depth.md)");
+  auto* cmd = app.add_subcommand("depth",
+                                 "Predict depth from a sequence's RGB with the monocular network, as a TUM "
+                                 "depth folder (docs/depth.md)");
   auto args = std::make_shared<DepthArgs>();
   cmd->add_option("sequence", args->seq, "sequence folder (calibration.yaml + rgb/)")->required();
-  cmd->add_option("--out,-o", args->out, "output folder: depth/<t>.png (16-bit, x5000) and depth.txt")->required();
+  cmd->add_option("--out,-o", args->out, "output folder: depth/<t>.png (16-bit, x5000) and depth.txt")
+      ->required();
   cmd->add_option("--model,-m", args->provider.model_path, "ONNX model (depth/models/fastdepth_sim.onnx)")
       ->required();
   cmd->add_flag("--no-refine", args->no_refine, "skip the guided-filter edge refinement");

@@ -4,8 +4,8 @@
 // `run`, report.html.
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -179,8 +179,9 @@ Visibility ParseVisibilityOption(const std::string& name) {
 }
 
 void PrintMaoMaps(const MaoMapsResult& r) {
-  std::printf("MAOMaps-compatible (OctoMap voxels): %zu est voxels, %zu never visible, %zu without a GT voxel\n",
-              r.est_voxels, r.not_visible, r.no_correspondence);
+  std::printf(
+      "MAOMaps-compatible (OctoMap voxels): %zu est voxels, %zu never visible, %zu without a GT voxel\n",
+      r.est_voxels, r.not_visible, r.no_correspondence);
   std::printf("%-8s %14s %14s %10s\n", "pick", "abs mean [m]", "rel mean [m]", "pairs");
   for (const auto& [name, v] : {std::pair<const char*, const MaoMapsValues*>{"first", &r.first},
                                 {"last", &r.last},
@@ -206,7 +207,8 @@ void RunView(ViewArgs& args) {
   } else if (!args.seq.empty()) {
     camera = ReadSequenceCalibration((std::filesystem::path(args.seq) / "calibration.yaml").string()).camera;
   } else {
-    throw InputError("eval view: no camera: give --seq SEQ_DIR (its calibration.yaml) or --camera \"W H fx fy cx cy\"");
+    throw InputError(
+        "eval view: no camera: give --seq SEQ_DIR (its calibration.yaml) or --camera \"W H fx fy cx cy\"");
   }
   const TrajectoryFile gt = ReadTrajectory(args.gt);
   const TrajectoryFile est = ReadTrajectory(args.est);
@@ -275,9 +277,8 @@ void PrintRunSummary(const std::string& run, const std::string& out, const RunEv
   for (const auto& note : r.metrics["notes"])
     std::fprintf(stderr, "simslam: note: %s\n", note.get<std::string>().c_str());
   const nlohmann::json& m = r.metrics;
-  std::printf("%s: %zu of %zu frames tracked (%.3f), alignment %s\n", run.c_str(),
-              m["matched"].get<size_t>(), m["gt_poses"].get<size_t>(), m["tracked_fraction"].get<double>(),
-              align.c_str());
+  std::printf("%s: %zu of %zu frames tracked (%.3f), alignment %s\n", run.c_str(), m["matched"].get<size_t>(),
+              m["gt_poses"].get<size_t>(), m["tracked_fraction"].get<double>(), align.c_str());
   PrintRunValue("ATE rmse", m["ate"], "m");
   PrintRunValue("RPE trans rmse", m["rpe_trans"], "m");
   PrintRunValue("RPE rot rmse", m["rpe_rot_deg"], "deg");
@@ -287,7 +288,8 @@ void PrintRunSummary(const std::string& run, const std::string& out, const RunEv
   PrintRunValue("AME view (all)", m["ame_view"].is_null() ? none : m["ame_view"]["all"]["rmse"], "m");
   PrintRunValue("RME view (all)", m["rme_view"].is_null() ? none : m["rme_view"]["all"]["rmse"], "m");
   PrintRunValue("depth AbsRel", m["depth"].is_null() ? none : m["depth"]["all"]["abs_rel"], "");
-  std::printf("wrote %s/metrics.json, report.html, trajectory_aligned.txt and map_aligned.ply\n", out.c_str());
+  std::printf("wrote %s/metrics.json, report.html, trajectory_aligned.txt and map_aligned.ply\n",
+              out.c_str());
 }
 
 void RunRun(RunArgs& args) {
@@ -302,7 +304,8 @@ void RunRun(RunArgs& args) {
     const PairEvalResult pair = EvaluatePair(args.seq, args.run, args.options);
     WritePairReport(args.out, pair);
     for (size_t i = 0; i < pair.runs.size(); ++i)
-      PrintRunSummary(pair.sequences[i], (std::filesystem::path(args.out) / pair.sequences[i]).string(), pair.runs[i], args.align);
+      PrintRunSummary(pair.sequences[i], (std::filesystem::path(args.out) / pair.sequences[i]).string(),
+                      pair.runs[i], args.align);
     for (const auto& note : pair.metrics["notes"])
       std::fprintf(stderr, "simslam: note: %s\n", note.get<std::string>().c_str());
     const nlohmann::json& merged = pair.metrics["merged_map"];
@@ -314,7 +317,6 @@ void RunRun(RunArgs& args) {
   WriteRunReport(args.out, r);
   PrintRunSummary(args.run, args.out, r, args.align);
 }
-
 
 }  // namespace
 
@@ -359,10 +361,12 @@ void RegisterEvalCommand(CLI::App& app) {
   m->add_option("--gt", map->gt, "ground-truth cloud (.ply, .pcd, .xyz)")->required();
   m->add_option("--est", map->est, "estimated cloud (.ply, .pcd, .xyz)")->required();
   m->add_flag("--no-floor", map->no_floor, "skip the floor-removed variant (ame_nn_no_floor is null)");
-  m->add_option("--floor-band", map->options.floor.band_m, "points this close to the floor plane are floor, m")
+  m->add_option("--floor-band", map->options.floor.band_m,
+                "points this close to the floor plane are floor, m")
       ->capture_default_str();
-  m->add_option("--floor-z", map->floor_z,
-                "the GT floor level (a dataset's floor_z); default: the lowest horizontal RANSAC plane of the GT");
+  m->add_option(
+      "--floor-z", map->floor_z,
+      "the GT floor level (a dataset's floor_z); default: the lowest horizontal RANSAC plane of the GT");
   m->add_option("--floor-support", map->options.floor.min_support,
                 "share of the GT points a plane must hold to be the floor (RANSAC)")
       ->capture_default_str();
@@ -393,8 +397,9 @@ void RegisterEvalCommand(CLI::App& app) {
       ->required();
   v->add_option("--seq", view->seq, "dataset folder whose calibration.yaml gives the camera");
   v->add_option("--camera", view->camera, "intrinsics \"W H fx fy cx cy\" (overrides --seq)");
-  v->add_option("--visibility", view->visibility,
-                "map (default), mesh (GT mesh from the estimated pose), fov, or maomaps (MAOMaps' own procedure)")
+  v->add_option(
+       "--visibility", view->visibility,
+       "map (default), mesh (GT mesh from the estimated pose), fov, or maomaps (MAOMaps' own procedure)")
       ->capture_default_str();
   v->add_option("--align", view->align, "none|origin|se3|sim3, applied to estimate and map")
       ->capture_default_str();
@@ -428,7 +433,8 @@ void RegisterEvalCommand(CLI::App& app) {
   r->add_option("--map-voxel", run->options.view.map_voxel_m,
                 "estimated map spacing s for the visibility test, m (default 0: measured from the map)")
       ->capture_default_str();
-  r->add_option("--visibility", run->visibility, "map (default), mesh (GT mesh from the estimated pose) or fov")
+  r->add_option("--visibility", run->visibility,
+                "map (default), mesh (GT mesh from the estimated pose) or fov")
       ->capture_default_str();
   r->add_flag("--maomaps", run->options.maomaps,
               "also the MAOMaps-compatible metric (OctoMap voxels; slow on long runs)");

@@ -25,16 +25,23 @@ void RegisterExploreCommand(CLI::App& app) {
     bool quiet = false;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("config", args->config, "explore config (configs/explore/small_apartment.yaml)")->required();
-  cmd->add_option("--out,-o", args->options.out_dir, "run folder (with --seeds: one seed_<s>/ per seed and the table)")
+  cmd->add_option("config", args->config, "explore config (configs/explore/small_apartment.yaml)")
       ->required();
-  auto* policy = cmd->add_option("--policy", args->policy, "frontier, random or external (default: the config's)");
-  auto* agent = cmd->add_option("--agent", args->agent, "the external policy's command line (run by /bin/sh -c)");
-  auto* pose = cmd->add_option("--pose", args->pose, "slam (the SLAM's pose and grid) or oracle (true pose, GT-depth grid)");
+  cmd->add_option("--out,-o", args->options.out_dir,
+                  "run folder (with --seeds: one seed_<s>/ per seed and the table)")
+      ->required();
+  auto* policy =
+      cmd->add_option("--policy", args->policy, "frontier, random or external (default: the config's)");
+  auto* agent =
+      cmd->add_option("--agent", args->agent, "the external policy's command line (run by /bin/sh -c)");
+  auto* pose = cmd->add_option("--pose", args->pose,
+                               "slam (the SLAM's pose and grid) or oracle (true pose, GT-depth grid)");
   auto* steps = cmd->add_option("--steps", args->steps, "step budget (default: the config's, 1000)");
   auto* seed = cmd->add_option("--seed", args->seed, "run seed and procedural scene seed alike");
-  auto* actions = cmd->add_option("--actions", args->actions, "discrete (0.25 m / 10 deg) or continuous (v/omega at 10 Hz)");
-  cmd->add_option("--seeds", args->seeds, "batch: scene seeds, e.g. 100-109 or 1,5,7; writes table.md and table.json");
+  auto* actions = cmd->add_option("--actions", args->actions,
+                                  "discrete (0.25 m / 10 deg) or continuous (v/omega at 10 Hz)");
+  cmd->add_option("--seeds", args->seeds,
+                  "batch: scene seeds, e.g. 100-109 or 1,5,7; writes table.md and table.json");
   cmd->add_flag("--record", args->options.record, "also write RUN/sequence, a TUM-layout dataset of the run");
   cmd->add_flag("--force", args->options.force, "write into a non-empty folder that is not an explore run");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress line");
@@ -49,8 +56,9 @@ void RegisterExploreCommand(CLI::App& app) {
     args->options.progress = !args->quiet;
     const ExploreConfig config = LoadExploreConfig(args->config, o);
     const auto print = [&](const std::string& dir, const ExploreSummary& s) {
-      std::printf("%s: %d steps (%s), coverage %.1f %% of %.1f m2, %d collision(s), path %.1f m", dir.c_str(), s.steps,
-                  s.reason.c_str(), 100.0 * s.coverage, s.explorable_m2, s.collisions, s.path_length_m);
+      std::printf("%s: %d steps (%s), coverage %.1f %% of %.1f m2, %d collision(s), path %.1f m", dir.c_str(),
+                  s.steps, s.reason.c_str(), 100.0 * s.coverage, s.explorable_m2, s.collisions,
+                  s.path_length_m);
       if (config.pose == PoseSource::kSlam) std::printf(", ATE %.3f m", s.ate_rmse_m);
       std::printf(", grid IoU %.3f; %.1f steps/s\n", s.grid_iou, s.steps_per_s);
     };

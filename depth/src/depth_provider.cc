@@ -102,8 +102,8 @@ class MonoDepthProvider : public DepthProvider {
     const double fx_in = camera.fx * model_.input_width() / camera.width;
     const double fy_in = camera.fy * model_.input_height() / camera.height;
     depth_per_unit_ = std::sqrt(fx_in * fy_in) / model_.ref_focal_px();
-    radius_px_ = std::max(
-        1, static_cast<int>(std::lround(options.refine_radius_input_px * camera.width / model_.input_width())));
+    radius_px_ = std::max(1, static_cast<int>(std::lround(options.refine_radius_input_px * camera.width /
+                                                          model_.input_width())));
   }
   const char* Name() const override { return "mono"; }
   bool UsesSequenceDepth() const override { return false; }
@@ -169,7 +169,8 @@ std::unique_ptr<DepthProvider> CreateDepthProvider(const std::string& name, cons
   if (name == "sensor") return std::make_unique<SequenceDepthProvider>("sensor", camera);
   if (name == "mono") {
     if (options.model_path.empty()) {
-      throw InputError("--depth mono: needs --depth-model PATH (simslam ships depth/models/fastdepth_sim.onnx)");
+      throw InputError(
+          "--depth mono: needs --depth-model PATH (simslam ships depth/models/fastdepth_sim.onnx)");
     }
     return std::make_unique<MonoDepthProvider>(camera, options);
   }

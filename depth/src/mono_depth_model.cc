@@ -114,7 +114,8 @@ double MonoDepthModel::ref_focal_px() const { return impl_->ref_focal_px; }
 double MonoDepthModel::max_depth_m() const { return impl_->max_depth_m; }
 
 ImageF32 MonoDepthModel::Forward(const ImageRgb8& rgb_input) {
-  SIMSLAM_CHECK(rgb_input.width == impl_->width && rgb_input.height == impl_->height && rgb_input.channels == 3);
+  SIMSLAM_CHECK(rgb_input.width == impl_->width && rgb_input.height == impl_->height &&
+                rgb_input.channels == 3);
   const int w = impl_->width, h = impl_->height;
   const int blob_shape[] = {1, 3, h, w};
   cv::Mat blob(4, blob_shape, CV_32F);

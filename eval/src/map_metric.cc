@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <tuple>
 #include <nanoflann.hpp>
+#include <tuple>
 
 #include "morton.h"
 #include "simslam/core/error.h"
@@ -99,21 +99,22 @@ double SurfaceSpacing(const std::vector<Eigen::Vector3f>& points, size_t max_sam
   const size_t stride = std::max<size_t>(1, points.size() / max_samples);
   const size_t count = (points.size() + stride - 1) / stride;
   std::vector<double> spacing(count, 0.0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kQueryGrain), [&](const tbb::blocked_range<size_t>& r) {
-    constexpr size_t kSearch = kNeighbor + kDuplicates + 1;  // + the point itself
-    uint32_t index[kSearch];
-    float distance_sq[kSearch];
-    for (size_t k = r.begin(); k != r.end(); ++k) {
-      const size_t found = tree.knnSearch(points[k * stride].data(), kSearch, index, distance_sq);
-      size_t distinct = 0;
-      for (size_t j = 0; j < found; ++j) {
-        if (distance_sq[j] > 0.0f && ++distinct == kNeighbor) {
-          spacing[k] = std::sqrt(static_cast<double>(distance_sq[j]) / 2.0);
-          break;
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, count, kQueryGrain), [&](const tbb::blocked_range<size_t>& r) {
+        constexpr size_t kSearch = kNeighbor + kDuplicates + 1;  // + the point itself
+        uint32_t index[kSearch];
+        float distance_sq[kSearch];
+        for (size_t k = r.begin(); k != r.end(); ++k) {
+          const size_t found = tree.knnSearch(points[k * stride].data(), kSearch, index, distance_sq);
+          size_t distinct = 0;
+          for (size_t j = 0; j < found; ++j) {
+            if (distance_sq[j] > 0.0f && ++distinct == kNeighbor) {
+              spacing[k] = std::sqrt(static_cast<double>(distance_sq[j]) / 2.0);
+              break;
+            }
+          }
         }
-      }
-    }
-  });
+      });
   std::erase(spacing, 0.0);
   if (spacing.empty()) return 0.0;
   const auto middle = spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2);
@@ -128,30 +129,29 @@ std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>&
   const CloudAdaptor adaptor{&points};
   KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
   const size_t k_max = std::min<size_t>(static_cast<size_t>(neighbors), points.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), kQueryGrain),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      std::vector<uint32_t> index(k_max);
-                      std::vector<float> distance_sq(k_max);
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        const size_t found =
-                            tree.knnSearch(points[i].data(), k_max, index.data(), distance_sq.data());
-                        if (found < 3) continue;
-                        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-                        for (size_t j = 0; j < found; ++j) mean += points[index[j]].cast<double>();
-                        mean /= static_cast<double>(found);
-                        Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-                        for (size_t j = 0; j < found; ++j) {
-                          const Eigen::Vector3d d = points[index[j]].cast<double>() - mean;
-                          covariance += d * d.transpose();
-                        }
-                        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-                        const Eigen::Vector3d eigenvalues = solver.eigenvalues();
-                        // A line or a point has no plane: the two smallest
-                        // eigenvalues are both ~0.
-                        if (!(eigenvalues[1] > 1e-6 * eigenvalues[2])) continue;
-                        normals[i] = solver.eigenvectors().col(0).cast<float>();
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, points.size(), kQueryGrain), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<uint32_t> index(k_max);
+        std::vector<float> distance_sq(k_max);
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          const size_t found = tree.knnSearch(points[i].data(), k_max, index.data(), distance_sq.data());
+          if (found < 3) continue;
+          Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+          for (size_t j = 0; j < found; ++j) mean += points[index[j]].cast<double>();
+          mean /= static_cast<double>(found);
+          Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+          for (size_t j = 0; j < found; ++j) {
+            const Eigen::Vector3d d = points[index[j]].cast<double>() - mean;
+            covariance += d * d.transpose();
+          }
+          const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+          const Eigen::Vector3d eigenvalues = solver.eigenvalues();
+          // A line or a point has no plane: the two smallest
+          // eigenvalues are both ~0.
+          if (!(eigenvalues[1] > 1e-6 * eigenvalues[2])) continue;
+          normals[i] = solver.eigenvectors().col(0).cast<float>();
+        }
+      });
   return normals;
 }
 
@@ -235,7 +235,8 @@ std::optional<FloorPlane> DetectFloorPlane(const std::vector<Eigen::Vector3f>& p
       if (normal.z() < min_cos) continue;  // not horizontal: no floor, and not worth counting
       const double offset = -normal.dot(a);
       size_t count = 0;
-      for (const Eigen::Vector3d& p : rest) count += std::abs(normal.dot(p) + offset) <= options.inlier_distance_m;
+      for (const Eigen::Vector3d& p : rest)
+        count += std::abs(normal.dot(p) + offset) <= options.inlier_distance_m;
       if (count > best_count) {
         best_count = count;
         best.normal = normal;
@@ -288,7 +289,8 @@ MapEvalResult EvaluateMap(const std::vector<Eigen::Vector3f>& gt, const std::vec
   if (options.floor_z) {
     result.floor_rule = FloorRule::kDataset;
     result.floor.offset = -*options.floor_z;
-  } else if (const std::optional<FloorPlane> plane = DetectFloorPlane(gt, options.floor, options.max_floor_z)) {
+  } else if (const std::optional<FloorPlane> plane =
+                 DetectFloorPlane(gt, options.floor, options.max_floor_z)) {
     result.floor_rule = FloorRule::kRansac;
     result.floor = *plane;
   } else {
@@ -313,8 +315,8 @@ MapEvalResult EvaluateMap(const std::vector<Eigen::Vector3f>& gt, const std::vec
     const double removed = 1.0 - static_cast<double>(kept) / static_cast<double>(all);
     if (removed < 0.01 || removed > 0.60) {
       char line[200];
-      std::snprintf(line, sizeof line, "the floor cut (%s) removed %.1f %% of the %s's points", FloorRuleName(result.floor_rule),
-                    100.0 * removed, name);
+      std::snprintf(line, sizeof line, "the floor cut (%s) removed %.1f %% of the %s's points",
+                    FloorRuleName(result.floor_rule), 100.0 * removed, name);
       result.warnings.push_back(line);
     }
   }

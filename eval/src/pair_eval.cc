@@ -32,11 +32,12 @@ PairEvalResult EvaluatePair(const std::string& pair_dir, const std::string& run_
     }
     RunEvalResult r = EvaluateRun((fs::path(pair_dir) / relative).string(), run.string(), options);
     const nlohmann::json& m = r.metrics;
-    sequences[relative] = {{"ate", m["ate"]},
-                           {"tracked_fraction", m["tracked_fraction"]},
-                           {"ame_nn", m["ame_nn"]},
-                           {"ame_nn_no_floor", m["ame_nn_no_floor"]},
-                           {"ame_view_all", m["ame_view"].is_null() ? nlohmann::json() : m["ame_view"]["all"]}};
+    sequences[relative] = {
+        {"ate", m["ate"]},
+        {"tracked_fraction", m["tracked_fraction"]},
+        {"ame_nn", m["ame_nn"]},
+        {"ame_nn_no_floor", m["ame_nn_no_floor"]},
+        {"ame_view_all", m["ame_view"].is_null() ? nlohmann::json() : m["ame_view"]["all"]}};
     merged_map.insert(merged_map.end(), r.map_aligned.begin(), r.map_aligned.end());
     result.runs.push_back(std::move(r));
   }
@@ -53,15 +54,22 @@ PairEvalResult EvaluatePair(const std::string& pair_dir, const std::string& run_
     merged = {{"gt", "gt_cloud_merged.ply"},
               {"source", "union of the sessions' maps, each under its own alignment"},
               {"ame_nn", ErrorStatisticsToJson(map.ame_nn)},
-              {"ame_nn_no_floor", map.floor_removed ? ErrorStatisticsToJson(map.ame_nn_no_floor) : nlohmann::json()},
+              {"ame_nn_no_floor",
+               map.floor_removed ? ErrorStatisticsToJson(map.ame_nn_no_floor) : nlohmann::json()},
               {"points", map.est_points}};
     notes.push_back(
-        "the SLAM does not merge sessions yet: the merged map is the union of each session's map under its own "
+        "the SLAM does not merge sessions yet: the merged map is the union of each session's map under its "
+        "own "
         "alignment, and there is no inter-session transform to score");
   }
-  result.metrics = {{"schema", kEvalJsonSchema}, {"kind", "pair"},          {"pair", pair_dir},
-                    {"run", run_dir},             {"sequences", sequences}, {"merged_map", merged},
-                    {"inter_session_transform", nullptr}, {"notes", notes}};
+  result.metrics = {{"schema", kEvalJsonSchema},
+                    {"kind", "pair"},
+                    {"pair", pair_dir},
+                    {"run", run_dir},
+                    {"sequences", sequences},
+                    {"merged_map", merged},
+                    {"inter_session_transform", nullptr},
+                    {"notes", notes}};
   return result;
 }
 

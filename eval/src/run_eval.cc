@@ -257,7 +257,8 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     // The floor is the dataset's (METRICS.md 5); RANSAC planes above the
     // lowest true camera are never the floor.
     MapEvalOptions map_options = options.map;
-    if (calibration && calibration->floor_z_m && !map_options.floor_z) map_options.floor_z = calibration->floor_z_m;
+    if (calibration && calibration->floor_z_m && !map_options.floor_z)
+      map_options.floor_z = calibration->floor_z_m;
     for (const SE3d& T : T_world_camera_true)
       map_options.max_floor_z = std::min(map_options.max_floor_z, T.translation().z());
     map_result = EvaluateMap(gt_cloud, map, map_options);
@@ -317,8 +318,8 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     if (mesh && options.mesh_diagnostic && view_options.visibility != Visibility::kMesh) {
       ViewMetricOptions mesh_options = view_options;
       mesh_options.visibility = Visibility::kMesh;
-      const ViewMetricResult r =
-          EvaluateViewMetric(map, T_world_camera_est, T_world_camera_true, calibration->camera, *raycaster, mesh_options);
+      const ViewMetricResult r = EvaluateViewMetric(map, T_world_camera_est, T_world_camera_true,
+                                                    calibration->camera, *raycaster, mesh_options);
       m["view_mesh"] = {{"ame_all", ErrorStatisticsToJson(r.all.ame_stats)},
                         {"rme_all", ErrorStatisticsToJson(r.all.rme_stats)},
                         {"n", r.all.n},
@@ -326,10 +327,9 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
       view_mesh_ame = r.all.ame;
     }
     if (options.maomaps) {
-      const MaoMapsResult r =
-          EvaluateMaoMapsMetric(gt_cloud.empty() ? SampleMeshSurface(*mesh, options.gt_sample_spacing_m, options.seed)
-                                                 : gt_cloud,
-                                map, T_world_camera_est, T_world_camera_true, calibration->camera, options.maomaps_options);
+      const MaoMapsResult r = EvaluateMaoMapsMetric(
+          gt_cloud.empty() ? SampleMeshSurface(*mesh, options.gt_sample_spacing_m, options.seed) : gt_cloud,
+          map, T_world_camera_est, T_world_camera_true, calibration->camera, options.maomaps_options);
       m["view_maomaps"] = MaoMapsResultToJson(r, options.maomaps_options);
       maomaps = r;
     }
@@ -373,9 +373,11 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   ReportTable trajectory_table{"Trajectory", {StatsHeader()}};
   if (traj.kitti_overall.n > 0) {
     const std::string segments = std::to_string(traj.kitti_overall.n);
-    trajectory_table.rows.push_back({"KITTI t_err [%]", Sig(100.0 * traj.kitti_overall.t_err), "-", "-", "-", segments});
     trajectory_table.rows.push_back(
-        {"KITTI r_err [deg/m]", Sig(kDegPerRad * traj.kitti_overall.r_err_rad_per_m), "-", "-", "-", segments});
+        {"KITTI t_err [%]", Sig(100.0 * traj.kitti_overall.t_err), "-", "-", "-", segments});
+    trajectory_table.rows.push_back({"KITTI r_err [deg/m]",
+                                     Sig(kDegPerRad * traj.kitti_overall.r_err_rad_per_m), "-", "-", "-",
+                                     segments});
   }
   trajectory_table.rows.push_back(StatsRow("ATE [m]", traj.ate));
   trajectory_table.rows.push_back(StatsRow("RPE trans [m]", traj.rpe_trans));
@@ -385,7 +387,8 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   report.tables.push_back(trajectory_table);
   ReportTable meaning{"What each trajectory metric measures", {{"metric", "meaning"}}};
   meaning.rows = {
-      {"KITTI t_err, r_err", "drift over sub-trajectories of 1..8 m: translation error in % of the length, rotation in deg/m"},
+      {"KITTI t_err, r_err",
+       "drift over sub-trajectories of 1..8 m: translation error in % of the length, rotation in deg/m"},
       {"ATE", "position error of every frame after aligning the whole trajectory (global consistency)"},
       {"RPE", "error of the motion between consecutive frames (local drift), in the camera frame"},
       {"E_trans, E_rot", "per-step motion error divided by the true step length; steps under " +
@@ -409,8 +412,9 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     ReportTable map_table{"Map (nearest neighbour, vs " + gt_cloud_source + ")", {StatsHeader()}};
     map_table.rows.push_back(StatsRow("AME_nn [m]", map_result.ame_nn));
     if (map_result.floor_removed)
-      map_table.rows.push_back(StatsRow("AME_nn no floor [m] (" + std::string(FloorRuleName(map_result.floor_rule)) + ")",
-                                        map_result.ame_nn_no_floor));
+      map_table.rows.push_back(
+          StatsRow("AME_nn no floor [m] (" + std::string(FloorRuleName(map_result.floor_rule)) + ")",
+                   map_result.ame_nn_no_floor));
     report.tables.push_back(map_table);
   }
   if (!m["view"].is_null()) {
@@ -460,7 +464,8 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
     report.map_xy.push_back(map[i].head<2>());
     if (!view.point_ame_all.empty()) report.map_error_m.push_back(view.point_ame_all[i]);
   }
-  for (const StampedPose& pose : est.poses) result.trajectory_aligned.push_back({pose.t_ns, S_gt_est.Apply(pose.T_world_camera)});
+  for (const StampedPose& pose : est.poses)
+    result.trajectory_aligned.push_back({pose.t_ns, S_gt_est.Apply(pose.T_world_camera)});
   result.map_aligned = std::move(map);
   result.metrics = std::move(m);
   return result;

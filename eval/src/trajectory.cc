@@ -302,15 +302,18 @@ namespace {
 // index; metres: GT path length) is nearest i's plus the step, and a pair
 // whose j is the last frame is dropped, as the script drops it.
 std::vector<std::pair<size_t, size_t>> TumRpePairs(const std::vector<SE3d>& T_world_camera_gt,
-                                                   const std::vector<int64_t>& t_ns, double delta, DeltaUnit unit) {
+                                                   const std::vector<int64_t>& t_ns, double delta,
+                                                   DeltaUnit unit) {
   const size_t n = T_world_camera_gt.size();
   std::vector<double> key(n);
   for (size_t i = 0; i < n; ++i) {
     if (unit == DeltaUnit::kFrames) key[i] = static_cast<double>(i);
     if (unit == DeltaUnit::kSeconds) key[i] = NsToSeconds(t_ns[i] - t_ns.front());
     if (unit == DeltaUnit::kMetres)
-      key[i] = i == 0 ? 0.0
-                      : key[i - 1] + (T_world_camera_gt[i].translation() - T_world_camera_gt[i - 1].translation()).norm();
+      key[i] = i == 0
+                   ? 0.0
+                   : key[i - 1] +
+                         (T_world_camera_gt[i].translation() - T_world_camera_gt[i - 1].translation()).norm();
   }
   std::vector<std::pair<size_t, size_t>> pairs;
   for (size_t i = 0; i < n; ++i) {

@@ -222,8 +222,8 @@ std::unique_ptr<GroundTruthRaycaster> CreateMeshRaycaster(const PlyData& mesh) {
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.faces[f][k];
       if (v < 0 || static_cast<size_t>(v) >= mesh.positions.size())
-        throw InputError("GT mesh: face " + std::to_string(f) + " refers to vertex " + std::to_string(v) + " of " +
-                         std::to_string(mesh.positions.size()));
+        throw InputError("GT mesh: face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
+                         " of " + std::to_string(mesh.positions.size()));
     }
   }
   return std::make_unique<MeshRaycaster>(mesh);
@@ -322,8 +322,8 @@ class ZPyramid {
   // The pixels [x0, x1] x [y0, y1] (clipped to the image by the caller), of
   // a patch `footprint` pixels across, at depth z.
   void Splat(int x0, int x1, int y0, int y1, float footprint, float z) {
-    const int level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint, 1.0f)))), 0,
-                                 levels_ - 1);
+    const int level =
+        std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint, 1.0f)))), 0, levels_ - 1);
     // Front() reads only the levels some patch of this frame was written to.
     int used = used_levels_.load(std::memory_order_relaxed);
     while (level >= used && !used_levels_.compare_exchange_weak(used, level + 1, std::memory_order_relaxed)) {
@@ -438,50 +438,48 @@ ViewMetricResult EvaluateViewMetric(const std::vector<Eigen::Vector3f>& map_est,
     if (pyramid) pyramid->Clear();
 
     // Pass 1: project with the estimated pose; patches into the z-buffer.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kPointGrain),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                        for (size_t i = r.begin(); i != r.end(); ++i) {
-                          pixel[i] = -1;
-                          const Eigen::Vector3f p_camera = R_camera_world * (map[i] - p_est);
-                          if (p_camera.z() <= 0.0f || p_camera.squaredNorm() > max_range * max_range)
-                            continue;
-                          float u_f;
-                          float v_f;
-                          if (pinhole) {
-                            u_f = fx * p_camera.x() / p_camera.z() + cx;
-                            v_f = fy * p_camera.y() / p_camera.z() + cy;
-                          } else {
-                            const std::optional<Eigen::Vector2d> uv = camera.Project(p_camera.cast<double>());
-                            if (!uv) continue;
-                            u_f = static_cast<float>(uv->x());
-                            v_f = static_cast<float>(uv->y());
-                          }
-                          const float footprint =
-                              std::min(footprint_scale * s * focal / p_camera.z(), max_footprint);
-                          const float half = 0.5f * footprint;
-                          if (pyramid) {
-                            // A patch centred just outside the image still
-                            // hides the border pixels it covers.
-                            const float x0 = std::max(RoundHalfUp(u_f - half), 0.0f);
-                            const float x1 = std::min(RoundHalfUp(u_f + half), static_cast<float>(w - 1));
-                            const float y0 = std::max(RoundHalfUp(v_f - half), 0.0f);
-                            const float y1 = std::min(RoundHalfUp(v_f + half), static_cast<float>(h - 1));
-                            if (x0 <= x1 && y0 <= y1) {
-                              const float margin = slope_margin(i, (map[i] - p_est).normalized());
-                              pyramid->Splat(static_cast<int>(x0), static_cast<int>(x1), static_cast<int>(y0),
-                                             static_cast<int>(y1), footprint, p_camera.z() + margin);
-                            }
-                          }
-                          const float u_r = RoundHalfUp(u_f);
-                          const float v_r = RoundHalfUp(v_f);
-                          if (!(u_r >= 0.0f && u_r < static_cast<float>(w) && v_r >= 0.0f && v_r < static_cast<float>(h)))
-                            continue;
-                          const int u = static_cast<int>(u_r);
-                          const int v = static_cast<int>(v_r);
-                          pixel[i] = v * w + u;
-                          depth[i] = p_camera.z();
-                        }
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, kPointGrain), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t i = r.begin(); i != r.end(); ++i) {
+            pixel[i] = -1;
+            const Eigen::Vector3f p_camera = R_camera_world * (map[i] - p_est);
+            if (p_camera.z() <= 0.0f || p_camera.squaredNorm() > max_range * max_range) continue;
+            float u_f;
+            float v_f;
+            if (pinhole) {
+              u_f = fx * p_camera.x() / p_camera.z() + cx;
+              v_f = fy * p_camera.y() / p_camera.z() + cy;
+            } else {
+              const std::optional<Eigen::Vector2d> uv = camera.Project(p_camera.cast<double>());
+              if (!uv) continue;
+              u_f = static_cast<float>(uv->x());
+              v_f = static_cast<float>(uv->y());
+            }
+            const float footprint = std::min(footprint_scale * s * focal / p_camera.z(), max_footprint);
+            const float half = 0.5f * footprint;
+            if (pyramid) {
+              // A patch centred just outside the image still
+              // hides the border pixels it covers.
+              const float x0 = std::max(RoundHalfUp(u_f - half), 0.0f);
+              const float x1 = std::min(RoundHalfUp(u_f + half), static_cast<float>(w - 1));
+              const float y0 = std::max(RoundHalfUp(v_f - half), 0.0f);
+              const float y1 = std::min(RoundHalfUp(v_f + half), static_cast<float>(h - 1));
+              if (x0 <= x1 && y0 <= y1) {
+                const float margin = slope_margin(i, (map[i] - p_est).normalized());
+                pyramid->Splat(static_cast<int>(x0), static_cast<int>(x1), static_cast<int>(y0),
+                               static_cast<int>(y1), footprint, p_camera.z() + margin);
+              }
+            }
+            const float u_r = RoundHalfUp(u_f);
+            const float v_r = RoundHalfUp(v_f);
+            if (!(u_r >= 0.0f && u_r < static_cast<float>(w) && v_r >= 0.0f && v_r < static_cast<float>(h)))
+              continue;
+            const int u = static_cast<int>(u_r);
+            const int v = static_cast<int>(v_r);
+            pixel[i] = v * w + u;
+            depth[i] = p_camera.z();
+          }
+        });
 
     // Pass 2: visible points cast their pixel ray from the true pose.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kPointGrain),

@@ -22,7 +22,8 @@ bool ControllerOptions::IsValid(std::string* why) const {
   if (!(heading_gain > 0.0)) return fail("controller.heading_gain: must be > 0");
   if (!(goal_tolerance_m >= 0.0)) return fail("controller.goal_tolerance_m: must be >= 0");
   if (!(forward_step_m > 0.0)) return fail("controller.forward_step_m: must be > 0");
-  if (!(turn_step_rad > 0.0 && turn_step_rad < std::numbers::pi)) return fail("controller.turn_step_rad: must be in (0, pi)");
+  if (!(turn_step_rad > 0.0 && turn_step_rad < std::numbers::pi))
+    return fail("controller.turn_step_rad: must be in (0, pi)");
   return true;
 }
 
@@ -71,7 +72,8 @@ VelocityCommand PurePursuit(const PlanarPose& pose, const std::vector<Eigen::Vec
   const Eigen::Vector2d target = LookaheadPoint(pose, path, options.lookahead_m);
   const double alpha = HeadingError(pose, target);
   if (std::abs(alpha) > options.rotate_in_place_rad) {
-    command.omega_radps = std::copysign(std::min(options.max_omega_radps, options.heading_gain * std::abs(alpha)), alpha);
+    command.omega_radps =
+        std::copysign(std::min(options.max_omega_radps, options.heading_gain * std::abs(alpha)), alpha);
     return command;
   }
   const double distance = std::max((target - pose.position).norm(), 1e-6);
@@ -92,10 +94,12 @@ DiscreteAction DiscreteTurnOrForward(double heading_error_rad, const ControllerO
 
 DiscreteAction DiscreteStep(const PlanarPose& pose, const std::vector<Eigen::Vector2d>& path,
                             const ControllerOptions& options) {
-  if (path.empty() || (path.back() - pose.position).norm() <= options.goal_tolerance_m) return DiscreteAction::kStop;
+  if (path.empty() || (path.back() - pose.position).norm() <= options.goal_tolerance_m)
+    return DiscreteAction::kStop;
   // Look at least one step ahead: a nearer target would swing the heading
   // by more than a turn step each time the robot passes a path cell.
-  const Eigen::Vector2d target = LookaheadPoint(pose, path, std::max(options.lookahead_m, options.forward_step_m));
+  const Eigen::Vector2d target =
+      LookaheadPoint(pose, path, std::max(options.lookahead_m, options.forward_step_m));
   return DiscreteTurnOrForward(HeadingError(pose, target), options);
 }
 

@@ -86,7 +86,8 @@ Costmap BuildCostmap(const OccupancyGrid& grid, const CostmapOptions& options) {
   costmap.frame.origin = grid.origin;
   costmap.occupancy = grid.cells;
   const size_t n = grid.cells.size();
-  const float outside_cost = options.unknown_is_lethal ? Costmap::kLethal : static_cast<float>(options.unknown_cost);
+  const float outside_cost =
+      options.unknown_is_lethal ? Costmap::kLethal : static_cast<float>(options.unknown_cost);
   costmap.cost.assign(n, outside_cost);
   costmap.obstacle_distance_m.assign(n, std::numeric_limits<float>::infinity());
 
@@ -111,7 +112,8 @@ Costmap BuildCostmap(const OccupancyGrid& grid, const CostmapOptions& options) {
   std::vector<bool> occupied(static_cast<size_t>(w) * h);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      occupied[static_cast<size_t>(y) * w + x] = grid.at(x + costmap.x0, y + costmap.y0) == OccupancyGrid::kOccupied;
+      occupied[static_cast<size_t>(y) * w + x] =
+          grid.at(x + costmap.x0, y + costmap.y0) == OccupancyGrid::kOccupied;
     }
   }
   const std::vector<float> squared = SquaredDistanceTransform(occupied, w, h);
@@ -120,7 +122,8 @@ Costmap BuildCostmap(const OccupancyGrid& grid, const CostmapOptions& options) {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const size_t i = costmap.Index(x + costmap.x0, y + costmap.y0);
-      const double d = std::sqrt(static_cast<double>(squared[static_cast<size_t>(y) * w + x])) * grid.resolution;
+      const double d =
+          std::sqrt(static_cast<double>(squared[static_cast<size_t>(y) * w + x])) * grid.resolution;
       costmap.obstacle_distance_m[i] = static_cast<float>(d);
       const int8_t cell = grid.cells[i];
       if (cell == OccupancyGrid::kOccupied || d < r ||

@@ -51,7 +51,8 @@ std::string EncodeField(const std::string& s) {
 // The agent's text made safe for a one-line message.
 std::string Quote(const std::string& s) {
   std::string out;
-  for (const unsigned char c : s.substr(0, kQuoteChars)) out += (c < ' ' || c == 0x7f) ? '?' : static_cast<char>(c);
+  for (const unsigned char c : s.substr(0, kQuoteChars))
+    out += (c < ' ' || c == 0x7f) ? '?' : static_cast<char>(c);
   if (s.size() > kQuoteChars) out += "...";
   return "'" + out + "'";
 }
@@ -60,7 +61,8 @@ std::string LastLine(const std::string& text) {
   size_t end = text.find_last_not_of("\r\n \t");
   if (end == std::string::npos) return "";
   const size_t begin = text.rfind('\n', end);
-  return text.substr(begin == std::string::npos ? 0 : begin + 1, end + 1 - (begin == std::string::npos ? 0 : begin + 1));
+  return text.substr(begin == std::string::npos ? 0 : begin + 1,
+                     end + 1 - (begin == std::string::npos ? 0 : begin + 1));
 }
 
 class ExternalPolicy : public ExplorationPolicy {
@@ -124,11 +126,13 @@ class ExternalPolicy : public ExplorationPolicy {
     line.precision(9);
     char stamp[32];
     std::snprintf(stamp, sizeof(stamp), "%.9f", static_cast<double>(observation.t_ns) * 1e-9);
-    line << "obs " << observation.step << " " << stamp << " " << TrackingStateName(observation.tracking) << " ";
+    line << "obs " << observation.step << " " << stamp << " " << TrackingStateName(observation.tracking)
+         << " ";
     if (observation.T_world_camera) {
       const Eigen::Vector3d& t = observation.T_world_camera->translation();
       const Eigen::Quaterniond& q = observation.T_world_camera->quaternion();
-      line << t.x() << " " << t.y() << " " << t.z() << " " << q.x() << " " << q.y() << " " << q.z() << " " << q.w();
+      line << t.x() << " " << t.y() << " " << t.z() << " " << q.x() << " " << q.y() << " " << q.z() << " "
+           << q.w();
     } else {
       line << "lost";
     }
@@ -154,7 +158,8 @@ class ExternalPolicy : public ExplorationPolicy {
 
   // The agent's next stdout line; drains stderr meanwhile so it never blocks on it.
   std::string ReadLine(int step) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.agent_timeout_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.agent_timeout_s);
     while (true) {
       const size_t newline = stdout_buffer_.find('\n');
       if (newline != std::string::npos) {
@@ -163,12 +168,13 @@ class ExternalPolicy : public ExplorationPolicy {
         if (!result.empty() && result.back() == '\r') result.pop_back();
         return result;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) {
         char seconds[32];
         std::snprintf(seconds, sizeof(seconds), "%g", options_.agent_timeout_s);
-        throw InputError(Prefix() + "no answer to step " + std::to_string(step) + " within " + seconds + " s" +
-                         StderrNote());
+        throw InputError(Prefix() + "no answer to step " + std::to_string(step) + " within " + seconds +
+                         " s" + StderrNote());
       }
       pollfd fds[2] = {{from_agent_, POLLIN, 0}, {agent_stderr_, POLLIN, 0}};
       const int ready = poll(fds, agent_stderr_ >= 0 ? 2 : 1, static_cast<int>(left.count()));
@@ -249,9 +255,10 @@ class ExternalPolicy : public ExplorationPolicy {
     }
     std::string rest;
     if (ok && !(in >> rest)) return decision;
-    throw InputError(Prefix() + "printed " + Quote(answer) + " for step " + std::to_string(step) + " (expected " +
-                     (discrete ? "forward, left, right, stop or done" : "vel V OMEGA, stop or done") + " in " +
-                     ActionModeName(options_.mode) + " mode)" + StderrNote());
+    throw InputError(Prefix() + "printed " + Quote(answer) + " for step " + std::to_string(step) +
+                     " (expected " +
+                     (discrete ? "forward, left, right, stop or done" : "vel V OMEGA, stop or done") +
+                     " in " + ActionModeName(options_.mode) + " mode)" + StderrNote());
   }
 
   bool WaitExit(std::chrono::milliseconds limit, int* status = nullptr) {

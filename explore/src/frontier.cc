@@ -13,12 +13,17 @@ namespace {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
-bool Inside(const OccupancyGrid& grid, int x, int y) { return x >= 0 && y >= 0 && x < grid.width && y < grid.height; }
-bool Free(const OccupancyGrid& grid, int x, int y) { return Inside(grid, x, y) && grid.at(x, y) == OccupancyGrid::kFree; }
+bool Inside(const OccupancyGrid& grid, int x, int y) {
+  return x >= 0 && y >= 0 && x < grid.width && y < grid.height;
+}
+bool Free(const OccupancyGrid& grid, int x, int y) {
+  return Inside(grid, x, y) && grid.at(x, y) == OccupancyGrid::kFree;
+}
 
 // The free cell the wavefront starts from: the robot's, or the nearest free
 // one within `radius` cells (the SLAM rarely maps the floor under the robot).
-std::optional<Eigen::Vector2i> FreeStart(const OccupancyGrid& grid, const Eigen::Vector2i& robot, int radius) {
+std::optional<Eigen::Vector2i> FreeStart(const OccupancyGrid& grid, const Eigen::Vector2i& robot,
+                                         int radius) {
   if (Free(grid, robot.x(), robot.y())) return robot;
   std::optional<Eigen::Vector2i> best;
   int best_d2 = radius * radius + 1;
@@ -40,7 +45,8 @@ bool FrontierOptions::IsValid(std::string* why) const {
     if (why) *why = message;
     return false;
   };
-  if (unknown_neighbourhood != 4 && unknown_neighbourhood != 8) return fail("frontier.unknown_neighbourhood: must be 4 or 8");
+  if (unknown_neighbourhood != 4 && unknown_neighbourhood != 8)
+    return fail("frontier.unknown_neighbourhood: must be 4 or 8");
   if (!(min_frontier_size_m >= 0.0)) return fail("frontier.min_frontier_size_m: must be >= 0");
   if (!(gain_scale >= 0.0)) return fail("frontier.gain_scale: must be >= 0");
   if (!(potential_scale >= 0.0)) return fail("frontier.potential_scale: must be >= 0");
@@ -113,9 +119,7 @@ std::vector<Frontier> FindFrontiers(const OccupancyGrid& grid, const Eigen::Vect
     frontier.centroid_world = sum / static_cast<double>(frontier.cells.size());
 
     // Goal: the cell nearest the centroid, among those the planner can reach.
-    auto reachable = [&](int x, int y) {
-      return field == nullptr || field->Reachable(x, y);
-    };
+    auto reachable = [&](int x, int y) { return field == nullptr || field->Reachable(x, y); };
     double best = std::numeric_limits<double>::infinity();
     for (const Eigen::Vector2i& c : frontier.cells) {
       const double d2 = (grid.CellCenter(c.x(), c.y()) - frontier.centroid_world).squaredNorm();

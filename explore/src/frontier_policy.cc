@@ -165,7 +165,8 @@ class FrontierPolicy : public ExplorationPolicy {
         for (int dy = -r; dy <= r; ++dy) {
           for (int dx = -r; dx <= r; ++dx) {
             const int cx = x + dx, cy = y + dy;
-            if (dx * dx + dy * dy > r * r || cx < 0 || cy < 0 || cx >= seen_.width || cy >= seen_.height) continue;
+            if (dx * dx + dy * dy > r * r || cx < 0 || cy < 0 || cx >= seen_.width || cy >= seen_.height)
+              continue;
             marks.push_back(static_cast<size_t>(cy) * seen_.width + cx);
           }
         }
@@ -248,7 +249,8 @@ class FrontierPolicy : public ExplorationPolicy {
     // when it leaves, and the goal would flip between the two.
     for (Frontier& frontier : FindFrontiers(frontier_map_, Eigen::Vector2i(x, y), search, &*field_)) {
       if (!RetargetAroundBlacklist(&frontier)) continue;
-      (frontier.size_m >= options_.frontier.min_frontier_size_m - 1e-9 ? frontiers_ : small).push_back(std::move(frontier));
+      (frontier.size_m >= options_.frontier.min_frontier_size_m - 1e-9 ? frontiers_ : small)
+          .push_back(std::move(frontier));
     }
     if (frontiers_.empty()) frontiers_ = std::move(small);
     if (frontiers_.empty()) return;
@@ -259,7 +261,8 @@ class FrontierPolicy : public ExplorationPolicy {
     double best_utility = -std::numeric_limits<double>::infinity();
     bool kept = false;
     for (size_t i = 0; i < frontiers_.size(); ++i) {
-      const bool same = previous && (frontiers_[i].goal_world - previous->goal_world).norm() <= options_.blacklist_radius_m;
+      const bool same =
+          previous && (frontiers_[i].goal_world - previous->goal_world).norm() <= options_.blacklist_radius_m;
       const double utility = frontiers_[i].utility + (same ? options_.goal_hysteresis : 0.0);
       if (utility > best_utility) {
         best_utility = utility;
@@ -286,7 +289,9 @@ class FrontierPolicy : public ExplorationPolicy {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = c.x() + dx, y = c.y() + dy;
-          if (x < 0 || y < 0 || x >= map_.width || y >= map_.height || map_.at(x, y) != OccupancyGrid::kUnknown) continue;
+          if (x < 0 || y < 0 || x >= map_.width || y >= map_.height ||
+              map_.at(x, y) != OccupancyGrid::kUnknown)
+            continue;
           sum += map_.CellCenter(x, y);
           ++count;
         }
@@ -335,8 +340,9 @@ class FrontierPolicy : public ExplorationPolicy {
         // layer's margin: v T + v^2 / 2a <= free distance.
         const double free = local_.FreeDistanceAhead(radius);
         const double a = options_.local.brake_mps2, t = step_s_;
-        const double v_safe = std::isfinite(free) ? std::max(0.0, -a * t + std::sqrt(a * a * t * t + 2.0 * a * free))
-                                                  : command.v_mps;
+        const double v_safe = std::isfinite(free)
+                                  ? std::max(0.0, -a * t + std::sqrt(a * a * t * t + 2.0 * a * free))
+                                  : command.v_mps;
         if (v_safe < command.v_mps) {
           const double scale = v_safe / command.v_mps;
           command.v_mps = v_safe;
@@ -368,7 +374,8 @@ class FrontierPolicy : public ExplorationPolicy {
   // bends away, else away from the nearest local obstacle ahead.
   double BlockedTurnSign(const PlanarPose& pose) const {
     const Eigen::Vector2d target =
-        LookaheadPoint(pose, path_.points_world, std::max(options_.controller.lookahead_m, options_.controller.forward_step_m));
+        LookaheadPoint(pose, path_.points_world,
+                       std::max(options_.controller.lookahead_m, options_.controller.forward_step_m));
     const double error = HeadingError(pose, target);
     if (std::abs(error) > 0.5 * TurnPerStep() || !options_.local.enabled) return error >= 0.0 ? 1.0 : -1.0;
     const double away = local_.TurnAwaySign(options_.costmap.robot_radius_m);
@@ -426,7 +433,8 @@ class FrontierPolicy : public ExplorationPolicy {
       force_rebuild_ = false;
       map_changed_ = false;
       steps_since_rebuild_ = 0;
-      if (!PlanToStart(pose)) return Done("explored: no reachable frontier remains; the start is unreachable");
+      if (!PlanToStart(pose))
+        return Done("explored: no reachable frontier remains; the start is unreachable");
     }
     return Follow(pose);
   }
@@ -434,12 +442,14 @@ class FrontierPolicy : public ExplorationPolicy {
   // Known free space first (the way the robot came), unknown only if needed.
   bool PlanToStart(const PlanarPose& pose) {
     int x = 0, y = 0, sx = 0, sy = 0;
-    if (!map_.WorldToCell(pose.position, &x, &y) || !map_.WorldToCell(start_pose_->position, &sx, &sy)) return false;
+    if (!map_.WorldToCell(pose.position, &x, &y) || !map_.WorldToCell(start_pose_->position, &sx, &sy))
+      return false;
     CostmapOptions known_only = options_.costmap;
     known_only.unknown_is_lethal = true;
     for (const CostmapOptions& costmap_options : {known_only, options_.costmap}) {
       costmap_ = BuildCostmap(map_, costmap_options);
-      const std::optional<Eigen::Vector2i> goal = SearchStart(costmap_, Eigen::Vector2i(sx, sy), options_.planner);
+      const std::optional<Eigen::Vector2i> goal =
+          SearchStart(costmap_, Eigen::Vector2i(sx, sy), options_.planner);
       if (!goal) continue;
       std::optional<Path> path = PlanAStar(costmap_, Eigen::Vector2i(x, y), *goal, options_.planner);
       if (path) {
@@ -486,7 +496,8 @@ class FrontierPolicy : public ExplorationPolicy {
       case Recovery::kWait:
       case Recovery::kWaitAfterTurn:
         if (wait_left_-- > 0) return Stop();
-        recovery_ = recovery_ == Recovery::kWait && !history_.empty() ? Recovery::kTurnToBest : Recovery::kSweep;
+        recovery_ =
+            recovery_ == Recovery::kWait && !history_.empty() ? Recovery::kTurnToBest : Recovery::kSweep;
         turned_rad_ = 0.0;
         return Recover();
       case Recovery::kTurnToBest: {
@@ -501,7 +512,8 @@ class FrontierPolicy : public ExplorationPolicy {
       case Recovery::kSweep:
         if (turned_rad_ < kTwoPi - 1e-9) return Turn(+1.0);
         if (++attempts_ >= options_.max_recovery_attempts) {
-          return Done("tracking lost: no relocalisation after " + std::to_string(attempts_) + " recovery attempts");
+          return Done("tracking lost: no relocalisation after " + std::to_string(attempts_) +
+                      " recovery attempts");
         }
         recovery_ = history_.empty() ? Recovery::kSweep : Recovery::kTurnToBest;
         turned_rad_ = 0.0;

@@ -28,14 +28,16 @@ bool LocalLayerOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!(camera_height_m > 0.0)) return fail("local.camera_height_m: must be > 0");
-  if (!(min_height_m >= 0.0 && max_height_m > min_height_m)) return fail("local: need 0 <= min_height_m < max_height_m");
+  if (!(min_height_m >= 0.0 && max_height_m > min_height_m))
+    return fail("local: need 0 <= min_height_m < max_height_m");
   if (pixel_stride < 1 || pixel_stride > 64) return fail("local.pixel_stride: must be in [1, 64]");
   if (!(max_range_m > 0.0)) return fail("local.max_range_m: must be > 0");
   if (!(cell_m > 0.0)) return fail("local.cell_m: must be > 0");
   if (memory_frames < 1) return fail("local.memory_frames: must be >= 1");
   if (!(margin_m >= 0.0)) return fail("local.margin_m: must be >= 0");
   if (!(mark_range_m >= 0.0)) return fail("local.mark_range_m: must be >= 0");
-  if (!(max_step_motion_m > 0.0 && max_step_turn_rad > 0.0)) return fail("local: step motion limits must be > 0");
+  if (!(max_step_motion_m > 0.0 && max_step_turn_rad > 0.0))
+    return fail("local: step motion limits must be > 0");
   if (!(brake_mps2 > 0.0)) return fail("local.brake_mps2: must be > 0");
   return true;
 }
@@ -54,13 +56,14 @@ void LocalObstacleLayer::Clear() {
   points_body_.clear();
 }
 
-void LocalObstacleLayer::Update(const PlanarMotion& motion, const ImageF32* depth_z, const CameraModel* camera) {
+void LocalObstacleLayer::Update(const PlanarMotion& motion, const ImageF32* depth_z,
+                                const CameraModel* camera) {
   T_odom_body_.position += Rotate(T_odom_body_.yaw, Eigen::Vector2d(motion.forward_m, motion.left_m));
   T_odom_body_.yaw = std::remainder(T_odom_body_.yaw + motion.yaw_rad, 2.0 * std::numbers::pi);
 
   std::vector<Eigen::Vector2d> frame_odom;
-  if (depth_z != nullptr && camera != nullptr && depth_z->width == camera->width && depth_z->height == camera->height &&
-      depth_z->channels == 1) {
+  if (depth_z != nullptr && camera != nullptr && depth_z->width == camera->width &&
+      depth_z->height == camera->height && depth_z->channels == 1) {
     const int stride = options_.pixel_stride;
     if (camera->width != ray_width_ || camera->height != ray_height_ || camera->fx != ray_fx_ ||
         camera->fy != ray_fy_ || camera->cx != ray_cx_ || camera->cy != ray_cy_) {
@@ -117,7 +120,8 @@ void LocalObstacleLayer::Update(const PlanarMotion& motion, const ImageF32* dept
   }
 }
 
-std::vector<Eigen::Vector2d> LocalObstacleLayer::PointsWorld(const PlanarPose& pose, double max_range_m) const {
+std::vector<Eigen::Vector2d> LocalObstacleLayer::PointsWorld(const PlanarPose& pose,
+                                                             double max_range_m) const {
   std::vector<Eigen::Vector2d> points;
   points.reserve(points_body_.size());
   const double max_range2 = max_range_m * max_range_m;

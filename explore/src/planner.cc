@@ -31,11 +31,13 @@ float StepCost(const Costmap& costmap, int x, int y, int direction, const Planne
 // centres and the geometric length; the caller sets the cost it searched.
 Path TracePath(const Costmap& costmap, const std::vector<int>& parent, int goal_index) {
   Path path;
-  for (int i = goal_index; i >= 0; i = parent[i]) path.cells.emplace_back(i % costmap.width(), i / costmap.width());
+  for (int i = goal_index; i >= 0; i = parent[i])
+    path.cells.emplace_back(i % costmap.width(), i / costmap.width());
   std::reverse(path.cells.begin(), path.cells.end());
   for (size_t k = 0; k < path.cells.size(); ++k) {
     path.points_world.push_back(costmap.frame.CellCenter(path.cells[k].x(), path.cells[k].y()));
-    if (k > 0) path.length_m += (path.cells[k] - path.cells[k - 1]).cast<double>().norm() * costmap.frame.resolution;
+    if (k > 0)
+      path.length_m += (path.cells[k] - path.cells[k - 1]).cast<double>().norm() * costmap.frame.resolution;
   }
   return path;
 }
@@ -153,7 +155,8 @@ std::optional<DistanceField> ComputeDistanceField(const Costmap& costmap, const 
 }
 
 std::optional<Path> DistanceField::PathTo(const Costmap& costmap, const Eigen::Vector2i& goal) const {
-  if (goal.x() < 0 || goal.y() < 0 || goal.x() >= width || goal.y() >= height || !Reachable(goal.x(), goal.y())) {
+  if (goal.x() < 0 || goal.y() < 0 || goal.x() >= width || goal.y() >= height ||
+      !Reachable(goal.x(), goal.y())) {
     return std::nullopt;
   }
   Path path = TracePath(costmap, parent, goal.y() * width + goal.x());

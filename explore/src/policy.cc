@@ -8,7 +8,9 @@
 
 namespace simslam {
 
-const char* ActionModeName(ActionMode mode) { return mode == ActionMode::kDiscrete ? "discrete" : "continuous"; }
+const char* ActionModeName(ActionMode mode) {
+  return mode == ActionMode::kDiscrete ? "discrete" : "continuous";
+}
 
 const char* ExploreActionName(ExploreAction::Kind kind) {
   switch (kind) {
@@ -62,7 +64,8 @@ std::unique_ptr<ExplorationPolicy> CreatePolicy(const std::string& name, const P
   if (name == "frontier") return MakeFrontierPolicy(options);
   if (name == "random") return MakeRandomPolicy(options);
   if (name == "external") {
-    if (options.agent_command.empty()) throw InputError("explore policy external: no agent command given (--agent CMD)");
+    if (options.agent_command.empty())
+      throw InputError("explore policy external: no agent command given (--agent CMD)");
     return MakeExternalPolicy(options);
   }
   throw InputError("unknown explore policy '" + name + "' (valid: frontier, random, external)");

@@ -33,7 +33,8 @@ class RandomPolicy : public ExplorationPolicy {
       return decision;
     }
     // Continuous: turn for the drawn angle's time (the clock gives the step length).
-    const double dt_s = last_t_ns_ >= 0 && observation.t_ns > last_t_ns_ ? (observation.t_ns - last_t_ns_) * 1e-9 : 0.1;
+    const double dt_s =
+        last_t_ns_ >= 0 && observation.t_ns > last_t_ns_ ? (observation.t_ns - last_t_ns_) * 1e-9 : 0.1;
     last_t_ns_ = observation.t_ns;
     decision.action.kind = ExploreAction::kVelocity;
     if (turn_time_left_s_ > 0.0) {

@@ -41,7 +41,8 @@ RTCDevice NewEmbreeDevice() {
   RTCDevice device = rtcNewDevice(nullptr);
   // Without a device the error is kept thread-locally under the null device.
   if (!device)
-    throw EmbreeError(std::string("embree: cannot create a device: ") + ErrorName(rtcGetDeviceError(nullptr)) +
+    throw EmbreeError(std::string("embree: cannot create a device: ") +
+                      ErrorName(rtcGetDeviceError(nullptr)) +
                       " (is libembree3 installed and the CPU x86-64 with SSE2?)");
   return device;
 }
@@ -71,13 +72,13 @@ void EmbreeScene::AddTriangles(unsigned id, const std::vector<Eigen::Vector3f>& 
       const int v = triangles[f][k];
       if (v < 0 || static_cast<size_t>(v) >= positions.size())
         throw EmbreeError("embree: mesh " + std::to_string(id) + " face " + std::to_string(f) +
-                          " refers to vertex " + std::to_string(v) + " of " + std::to_string(positions.size()));
+                          " refers to vertex " + std::to_string(v) + " of " +
+                          std::to_string(positions.size()));
     }
   }
   RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                               positions.size()));
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+      geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
   auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
       geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), triangles.size()));
   if (!vertices || !indices) {

@@ -63,7 +63,8 @@ std::vector<uint64_t> ParseSeedList(const std::string& text) {
       seeds.push_back(ParseSeed(item, text));
     } else {
       const uint64_t lo = ParseSeed(item.substr(0, dash), text), hi = ParseSeed(item.substr(dash + 1), text);
-      if (hi < lo || hi - lo >= kMaxSeeds) throw InputError("--seeds: range '" + item + "' must be lo-hi with lo <= hi");
+      if (hi < lo || hi - lo >= kMaxSeeds)
+        throw InputError("--seeds: range '" + item + "' must be lo-hi with lo <= hi");
       for (uint64_t s = lo; s <= hi; ++s) seeds.push_back(s);
     }
     if (seeds.size() > kMaxSeeds) throw InputError("--seeds: at most 10000 seeds");
@@ -101,7 +102,8 @@ ExploreBatchSummary RunExploreBatch(const ExploreConfig& config, const std::vect
       ++never_90;
     }
   }
-  const MeanStd c = Stats(coverage), k = Stats(collisions), a = Stats(ate), t = Stats(steps_to_90), g = Stats(iou);
+  const MeanStd c = Stats(coverage), k = Stats(collisions), a = Stats(ate), t = Stats(steps_to_90),
+                g = Stats(iou);
   Json json;
   json["format"] = "simslam-explore-table";
   json["config"] = fs::path(config.path).filename().string();
@@ -131,14 +133,17 @@ ExploreBatchSummary RunExploreBatch(const ExploreConfig& config, const std::vect
   WriteFileAtomic((fs::path(options.out_dir) / "table.json").string(), json.dump(1) + "\n");
 
   std::string seed_text = std::to_string(seeds.front());
-  if (seeds.size() > 1) seed_text += " .. " + std::to_string(seeds.back()) + " (" + std::to_string(seeds.size()) + ")";
+  if (seeds.size() > 1)
+    seed_text += " .. " + std::to_string(seeds.back()) + " (" + std::to_string(seeds.size()) + ")";
   std::string md = "# simslam explore: " + fs::path(config.path).filename().string() + "\n\n";
-  md += "policy " + config.policy + ", pose " + PoseSourceName(config.pose) + ", " + ActionModeName(config.actions) +
-        " actions, " + std::to_string(config.steps) + " steps, scene seeds " + seed_text + "\n\n";
+  md += "policy " + config.policy + ", pose " + PoseSourceName(config.pose) + ", " +
+        ActionModeName(config.actions) + " actions, " + std::to_string(config.steps) +
+        " steps, scene seeds " + seed_text + "\n\n";
   md += "| coverage (%) | collisions | ATE (m) | steps to 90 % | grid IoU |\n|---|---|---|---|---|\n";
   md += "| " + Cell(c, 100.0, 1) + " | " + Cell(k, 1.0, 2) + " | " +
-        (config.pose == PoseSource::kSlam ? Cell(a, 1.0, 3) : std::string("- (oracle)")) + " | " + Cell(t, 1.0, 0) +
-        (never_90 ? " (" + std::to_string(never_90) + " never)" : std::string()) + " | " + Cell(g, 1.0, 3) + " |\n";
+        (config.pose == PoseSource::kSlam ? Cell(a, 1.0, 3) : std::string("- (oracle)")) + " | " +
+        Cell(t, 1.0, 0) + (never_90 ? " (" + std::to_string(never_90) + " never)" : std::string()) + " | " +
+        Cell(g, 1.0, 3) + " |\n";
   WriteFileAtomic((fs::path(options.out_dir) / "table.md").string(), md);
   return batch;
 }

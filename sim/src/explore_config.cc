@@ -46,7 +46,8 @@ void ParseRenderer(const ConfigNode& node, ExploreConfig* config) {
     node["backend"].Fail("unknown backend '" + config->backend + "' (embree, osmesa)");
   }
   const std::string preset = node.Get<std::string>("preset", "fast");
-  if (preset != "fast" && preset != "quality") node["preset"].Fail("unknown preset '" + preset + "' (fast, quality)");
+  if (preset != "fast" && preset != "quality")
+    node["preset"].Fail("unknown preset '" + preset + "' (fast, quality)");
   config->render = RenderOptions::Preset(preset);
 }
 
@@ -66,9 +67,10 @@ void ParseSensor(const ConfigNode& node, SensorModelOptions* depth) {
 }
 
 void ParseRobot(const ConfigNode& node, RobotOptions* robot) {
-  node.ExpectKeys({"radius", "height", "obstacle_min_height", "camera_height", "forward_step", "turn_step_deg",
-                   "max_speed", "max_angular_speed_deg", "max_acceleration", "max_angular_acceleration_deg",
-                   "control_rate_hz", "forward_sigma", "turn_sigma_deg", "start"});
+  node.ExpectKeys({"radius", "height", "obstacle_min_height", "camera_height", "forward_step",
+                   "turn_step_deg", "max_speed", "max_angular_speed_deg", "max_acceleration",
+                   "max_angular_acceleration_deg", "control_rate_hz", "forward_sigma", "turn_sigma_deg",
+                   "start"});
   robot->radius = Number(node, "radius", robot->radius);
   robot->height = Number(node, "height", robot->height);
   robot->obstacle_min_height = Number(node, "obstacle_min_height", robot->obstacle_min_height);
@@ -87,7 +89,8 @@ void ParseRobot(const ConfigNode& node, RobotOptions* robot) {
   robot->turn_sigma = kDegToRad * Number(node, "turn_sigma_deg", robot->turn_sigma / kDegToRad);
   if (node.Has("start")) {
     const std::vector<double> start = node["start"].As<std::vector<double>>();
-    if (start.size() != 3 || !std::isfinite(start[0]) || !std::isfinite(start[1]) || !std::isfinite(start[2])) {
+    if (start.size() != 3 || !std::isfinite(start[0]) || !std::isfinite(start[1]) ||
+        !std::isfinite(start[2])) {
       node["start"].Fail("need [x, y, yaw_deg] (world metres, degrees)");
     }
     robot->start = Eigen::Vector3d(start[0], start[1], start[2] * kDegToRad);
@@ -171,23 +174,27 @@ bool RobotOptions::IsValid(std::string* why) const {
   if (!(height > obstacle_min_height)) return Fail(why, "height: must be above obstacle_min_height");
   // The collision body is a stack of spheres of the radius inside the band.
   if (!(height - obstacle_min_height >= 2.0 * radius)) {
-    return Fail(why, "height: must be at least obstacle_min_height + 2 radius (the body's spheres fit the band)");
+    return Fail(why,
+                "height: must be at least obstacle_min_height + 2 radius (the body's spheres fit the band)");
   }
   if (!(camera_height > 0.0 && camera_height <= height)) {
     return Fail(why, "camera_height: must be in (0, height]: the camera sits on the robot");
   }
   if (!(forward_step > 0.0 && forward_step <= 1.0)) return Fail(why, "forward_step: must be in (0, 1] m");
-  if (!(turn_step > 0.0 && turn_step <= std::numbers::pi)) return Fail(why, "turn_step_deg: must be in (0, 180]");
+  if (!(turn_step > 0.0 && turn_step <= std::numbers::pi))
+    return Fail(why, "turn_step_deg: must be in (0, 180]");
   std::string reason;
   if (!drive.IsValid(&reason)) return Fail(why, reason);
-  if (!(control_rate_hz > 0.0 && control_rate_hz <= 1000.0)) return Fail(why, "control_rate_hz: must be in (0, 1000]");
+  if (!(control_rate_hz > 0.0 && control_rate_hz <= 1000.0))
+    return Fail(why, "control_rate_hz: must be in (0, 1000]");
   if (!(forward_sigma >= 0.0)) return Fail(why, "forward_sigma: must be >= 0");
   if (!(turn_sigma >= 0.0)) return Fail(why, "turn_sigma_deg: must be >= 0");
   return true;
 }
 
 bool ScoringOptions::IsValid(std::string* why) const {
-  if (!(grid_resolution >= 0.01 && grid_resolution <= 0.5)) return Fail(why, "grid_resolution: must be in [0.01, 0.5] m");
+  if (!(grid_resolution >= 0.01 && grid_resolution <= 0.5))
+    return Fail(why, "grid_resolution: must be in [0.01, 0.5] m");
   if (!(max_range > 0.0)) return Fail(why, "max_range: must be > 0");
   if (ray_stride < 1 || ray_stride > 64) return Fail(why, "ray_stride: must be in [1, 64]");
   if (!(floor_tolerance > 0.0)) return Fail(why, "floor_tolerance: must be > 0");
@@ -218,8 +225,8 @@ ExploreConfig LoadExploreConfig(const std::string& path, const ExploreOverrides&
   config.path = path;
   const ConfigNode root = ConfigNode::LoadFile(path);
   config.text = ReadFileBytes(path);
-  root.ExpectKeys({"scene", "camera", "renderer", "sensor", "robot", "actions", "policy", "pose", "steps", "seed",
-                   "deterministic", "slam", "scoring"});
+  root.ExpectKeys({"scene", "camera", "renderer", "sensor", "robot", "actions", "policy", "pose", "steps",
+                   "seed", "deterministic", "slam", "scoring"});
   const ConfigNode scene = root["scene"];
   if (scene.IsNull()) root.Fail("missing required key 'scene'");
   if (!scene.IsMap()) scene.Fail("expected a map with a scene 'type' (the keys of configs/scenes/*.yaml)");
@@ -248,7 +255,8 @@ ExploreConfig LoadExploreConfig(const std::string& path, const ExploreOverrides&
   if (overrides.pose) pose = *overrides.pose;
   if (overrides.actions) actions = *overrides.actions;
   if (overrides.steps) {
-    if (*overrides.steps < 1 || *overrides.steps > kMaxSteps) throw InputError("--steps: must be in [1, 10000000]");
+    if (*overrides.steps < 1 || *overrides.steps > kMaxSteps)
+      throw InputError("--steps: must be in [1, 10000000]");
     config.steps = *overrides.steps;
   }
   if (overrides.seed) {
@@ -271,7 +279,8 @@ ExploreConfig LoadExploreConfig(const std::string& path, const ExploreOverrides&
   config.pose = *source;
   const std::optional<ActionMode> mode = ParseActionMode(actions);
   if (!mode) {
-    if (overrides.actions) throw InputError("--actions: unknown mode '" + actions + "' (discrete, continuous)");
+    if (overrides.actions)
+      throw InputError("--actions: unknown mode '" + actions + "' (discrete, continuous)");
     root["actions"].Fail("unknown mode '" + actions + "' (discrete, continuous)");
   }
   config.actions = *mode;

@@ -44,7 +44,7 @@ constexpr uint64_t kDepthSensorStream = 4;
 // Continuous moves are integrated in this many chords per control period.
 constexpr int kSubsteps = 10;
 constexpr int kBisections = 12;
-constexpr int kStartCandidates = 16;  // sampled starts compared by explorable area
+constexpr int kStartCandidates = 16;          // sampled starts compared by explorable area
 constexpr int64_t kStartTimeNs = 1000000000;  // first stamp 1 s: TUM tools dislike t = 0
 constexpr const char* kIncomplete = ".incomplete";
 
@@ -60,7 +60,8 @@ const char* const kRunFiles[] = {"metrics.json", "coverage.csv", "coverage.png",
 void PrepareRunFolder(const ExploreRunOptions& options) {
   const std::string& dir = options.out_dir;
   std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw InputError(dir + ": exists and is not a folder");
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError(dir + ": exists and is not a folder");
   const bool ours = fs::exists(Join(dir, "metrics.json"), ec) || fs::exists(Join(dir, kIncomplete), ec);
   if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !ours && !options.force) {
     throw InputError(dir + ": exists and is not an explore run (use --force to write into it)");
@@ -113,7 +114,8 @@ std::string Fixed(double value, int digits) {
 
 class ProgressLine {
  public:
-  ProgressLine(bool enabled, int total) : enabled_(enabled), tty_(isatty(2)), total_(total), start_(Clock::now()) {}
+  ProgressLine(bool enabled, int total)
+      : enabled_(enabled), tty_(isatty(2)), total_(total), start_(Clock::now()) {}
   void Update(int step, double coverage, int collisions, bool final_line = false) {
     if (!enabled_) return;
     const Clock::time_point now = Clock::now();
@@ -123,9 +125,9 @@ class ProgressLine {
     last_step_ = step;
     last_decile_ = step * 10 / std::max(1, total_);
     const double elapsed = Seconds(now - start_);
-    std::fprintf(stderr, "%sexplore: step %d/%d, %.1f steps/s, coverage %.1f %%, collisions %d%s", tty_ ? "\r" : "",
-                 step, total_, elapsed > 0.0 ? step / elapsed : 0.0, 100.0 * coverage, collisions,
-                 tty_ && !final_line ? "" : "\n");
+    std::fprintf(stderr, "%sexplore: step %d/%d, %.1f steps/s, coverage %.1f %%, collisions %d%s",
+                 tty_ ? "\r" : "", step, total_, elapsed > 0.0 ? step / elapsed : 0.0, 100.0 * coverage,
+                 collisions, tty_ && !final_line ? "" : "\n");
   }
 
  private:
@@ -151,8 +153,9 @@ StartChoice ChooseStart(const ExploreConfig& config, const OccupancyGrid& gt, co
     char where[96];
     std::snprintf(where, sizeof where, "(%.3f, %.3f)", choice.pose.xy.x(), choice.pose.xy.y());
     if (!motion.Clear(choice.pose.xy)) {
-      throw InputError(config.path + ": robot.start: " + where + " is inside an obstacle or wall (the robot's " +
-                       Fixed(robot.radius, 2) + " m radius touches the mesh)");
+      throw InputError(config.path + ": robot.start: " + where +
+                       " is inside an obstacle or wall (the robot's " + Fixed(robot.radius, 2) +
+                       " m radius touches the mesh)");
     }
     if (!choice.area.start_ok) {
       throw InputError(config.path + ": robot.start: " + where +
@@ -170,7 +173,8 @@ StartChoice ChooseStart(const ExploreConfig& config, const OccupancyGrid& gt, co
   // Random free cells until kStartCandidates fit the robot; the one that
   // reaches the most area wins (not a closet behind the sofa).
   for (int attempt = 0; attempt < 100 * kStartCandidates && candidates < kStartCandidates; ++attempt) {
-    const int index = free_cells[static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(free_cells.size()) - 1))];
+    const int index =
+        free_cells[static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(free_cells.size()) - 1))];
     const double yaw = rng.Uniform(-std::numbers::pi, std::numbers::pi);
     const Eigen::Vector2d xy = gt.CellCenter(index % gt.width, index / gt.width);
     if (!motion.Clear(xy)) continue;
@@ -199,7 +203,8 @@ std::optional<SE3d> MapLink(const std::vector<std::optional<SE3d>>& T_map_camera
 }  // namespace
 
 SE3d CameraPoseOf(const BodyPose& T_world_body, double camera_z) {
-  const Eigen::Matrix3d R_world_body = Eigen::AngleAxisd(T_world_body.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R_world_body =
+      Eigen::AngleAxisd(T_world_body.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return SE3d(R_world_body * R_world_cvcamera_looking_x(),
               Eigen::Vector3d(T_world_body.xy.x(), T_world_body.xy.y(), camera_z));
 }
@@ -212,12 +217,14 @@ RobotMotion::RobotMotion(const CollisionChecker& checker, const RobotOptions& op
   const double bottom = floor_z + options.obstacle_min_height + options.radius;
   const double top = floor_z + options.height - options.radius;
   const int count = std::max(1, static_cast<int>(std::ceil((top - bottom) / options.radius)) + 1);
-  for (int k = 0; k < count; ++k) sphere_heights_.push_back(count == 1 ? bottom : bottom + (top - bottom) * k / (count - 1));
+  for (int k = 0; k < count; ++k)
+    sphere_heights_.push_back(count == 1 ? bottom : bottom + (top - bottom) * k / (count - 1));
 }
 
 bool RobotMotion::Clear(const Eigen::Vector2d& xy) const {
   for (const double z : sphere_heights_) {
-    if (checker_.Clearance(Eigen::Vector3d(xy.x(), xy.y(), z), options_.radius) < options_.radius) return false;
+    if (checker_.Clearance(Eigen::Vector3d(xy.x(), xy.y(), z), options_.radius) < options_.radius)
+      return false;
   }
   return true;
 }
@@ -229,8 +236,9 @@ MotionResult RobotMotion::MoveStraight(const BodyPose& from, double distance) co
   const auto clear_to = [&](double u) {
     const Eigen::Vector2d end = from.xy + u * distance * direction;
     for (const double z : sphere_heights_) {
-      if (!checker_.CheckSegment(Eigen::Vector3d(from.xy.x(), from.xy.y(), z), Eigen::Vector3d(end.x(), end.y(), z),
-                                 options_.radius)
+      if (!checker_
+               .CheckSegment(Eigen::Vector3d(from.xy.x(), from.xy.y(), z),
+                             Eigen::Vector3d(end.x(), end.y(), z), options_.radius)
                .clear) {
         return false;
       }
@@ -294,10 +302,12 @@ MotionResult RobotMotion::Apply(const BodyPose& from, const ExploreAction& actio
   // Noise as a random walk: per forward_step of distance and per turn_step
   // of rotation it has the discrete actions' spread.
   const double distance = v_ * period, turn = omega_ * period;
-  const double d = distance + options_.forward_sigma * std::sqrt(std::abs(distance) / options_.forward_step) * n_distance;
-  const double a = turn + options_.turn_sigma *
-                              std::sqrt(std::abs(turn) / options_.turn_step + std::abs(distance) / options_.forward_step) *
-                              n_angle;
+  const double d =
+      distance + options_.forward_sigma * std::sqrt(std::abs(distance) / options_.forward_step) * n_distance;
+  const double a =
+      turn + options_.turn_sigma *
+                 std::sqrt(std::abs(turn) / options_.turn_step + std::abs(distance) / options_.forward_step) *
+                 n_angle;
   result.duration_s = period;
   BodyPose pose = from;
   for (int k = 0; k < kSubsteps; ++k) {
@@ -338,10 +348,10 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     const CollisionChecker checker(scene);
     const RobotOptions& robot = config.robot;
     // The floor under the start (or the first room's centre, or the scene's).
-    Eigen::Vector2d probe = checker.bounds().Empty() ? Eigen::Vector2d::Zero()
-                                                     : Eigen::Vector2d(0.5 * (checker.bounds().min + checker.bounds().max)
-                                                                           .head<2>()
-                                                                           .cast<double>());
+    Eigen::Vector2d probe =
+        checker.bounds().Empty()
+            ? Eigen::Vector2d::Zero()
+            : Eigen::Vector2d(0.5 * (checker.bounds().min + checker.bounds().max).head<2>().cast<double>());
     if (!scene.rooms.empty()) probe = (0.5 * (scene.rooms[0].min + scene.rooms[0].max)).cast<double>();
     if (robot.start) probe = robot.start->head<2>();
     const double floor_z = FloorUnder(checker, probe, robot.camera_height);
@@ -392,9 +402,10 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
       const Clock::time_point coverage_start = Clock::now();
       coverage.Integrate(frame.range, rays, T_world_camera);
       coverage_ms.push_back(1e3 * Seconds(Clock::now() - coverage_start));
-      const ImageF32 depth_seen = use_sensor ? ApplyDepthSensorModel(depth_sensor, frame, rays, T_world_camera,
-                                                                     static_cast<uint64_t>(step))
-                                             : ImageF32();
+      const ImageF32 depth_seen =
+          use_sensor
+              ? ApplyDepthSensorModel(depth_sensor, frame, rays, T_world_camera, static_cast<uint64_t>(step))
+              : ImageF32();
       const ImageF32& depth_m = use_sensor ? depth_seen : frame.depth_z;
 
       ExploreObservation observation;
@@ -404,7 +415,9 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
       // The live sensor, as the SLAM got it: the policy's local obstacle layer.
       observation.depth_z = &depth_m;
       observation.camera = &config.camera;
-      if (recorder) std::tie(observation.rgb_path, observation.depth_path) = recorder->Add(t_ns, frame, depth_seen, T_world_camera);
+      if (recorder)
+        std::tie(observation.rgb_path, observation.depth_path) =
+            recorder->Add(t_ns, frame, depth_seen, T_world_camera);
       if (slam_pose) {
         const Clock::time_point slam_start = Clock::now();
         const TrackResult track = slam->Track(t_ns, frame.rgb, depth_m);
@@ -440,7 +453,8 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
       row.step = step;
       row.t_s = NsToSeconds(t_ns - kStartTimeNs);
       row.coverage_m2 = coverage.covered_m2();
-      row.coverage = start.area.cells > 0 ? static_cast<double>(coverage.covered_cells()) / start.area.cells : 0.0;
+      row.coverage =
+          start.area.cells > 0 ? static_cast<double>(coverage.covered_cells()) / start.area.cells : 0.0;
       row.collisions = summary.collisions;
       row.path_m = summary.path_length_m;
       rows.push_back(row);
@@ -549,7 +563,9 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
                          {"scene_seed", config.scene_seed},
                          {"steps_budget", config.steps},
                          {"version", SIMSLAM_VERSION}};
-    metrics["start"] = {{"x", start.pose.xy.x()}, {"y", start.pose.xy.y()}, {"yaw_deg", start.pose.yaw * 180.0 / std::numbers::pi}};
+    metrics["start"] = {{"x", start.pose.xy.x()},
+                        {"y", start.pose.xy.y()},
+                        {"yaw_deg", start.pose.yaw * 180.0 / std::numbers::pi}};
     metrics["steps"] = summary.steps;
     metrics["sim_time_s"] = summary.sim_time_s;
     metrics["explorable_m2"] = summary.explorable_m2;
@@ -558,8 +574,10 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     metrics["coverage_per_s_m2"] = summary.sim_time_s > 0.0 ? summary.coverage_m2 / summary.sim_time_s : 0.0;
     metrics["steps_to_50"] = summary.steps_to_50 >= 0 ? Json(summary.steps_to_50) : Json(nullptr);
     metrics["steps_to_90"] = summary.steps_to_90 >= 0 ? Json(summary.steps_to_90) : Json(nullptr);
-    metrics["time_to_50_s"] = summary.steps_to_50 >= 0 ? Json(rows[static_cast<size_t>(summary.steps_to_50)].t_s) : Json(nullptr);
-    metrics["time_to_90_s"] = summary.steps_to_90 >= 0 ? Json(rows[static_cast<size_t>(summary.steps_to_90)].t_s) : Json(nullptr);
+    metrics["time_to_50_s"] =
+        summary.steps_to_50 >= 0 ? Json(rows[static_cast<size_t>(summary.steps_to_50)].t_s) : Json(nullptr);
+    metrics["time_to_90_s"] =
+        summary.steps_to_90 >= 0 ? Json(rows[static_cast<size_t>(summary.steps_to_90)].t_s) : Json(nullptr);
     metrics["collisions"] = summary.collisions;
     metrics["path_length_m"] = summary.path_length_m;
     metrics["tracked_steps"] = summary.tracked_steps;
@@ -572,19 +590,23 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     metrics["recorded"] = options.record ? Json("sequence") : Json(nullptr);
 
     std::vector<std::pair<std::string, std::string>> table = {
-        {"policy / pose / actions", config.policy + " / " + PoseSourceName(config.pose) + " / " + ActionModeName(config.actions)},
+        {"policy / pose / actions",
+         config.policy + " / " + PoseSourceName(config.pose) + " / " + ActionModeName(config.actions)},
         {"steps", std::to_string(summary.steps) + " (" + summary.reason + ")"},
         {"explorable area", Fixed(summary.explorable_m2, 2) + " m2"},
         {"coverage", Fixed(100.0 * summary.coverage, 1) + " % (" + Fixed(summary.coverage_m2, 2) + " m2)"},
-        {"steps to 50 % / 90 %", (summary.steps_to_50 >= 0 ? std::to_string(summary.steps_to_50) : "-") + " / " +
+        {"steps to 50 % / 90 %", (summary.steps_to_50 >= 0 ? std::to_string(summary.steps_to_50) : "-") +
+                                     " / " +
                                      (summary.steps_to_90 >= 0 ? std::to_string(summary.steps_to_90) : "-")},
         {"collisions", std::to_string(summary.collisions)},
         {"path length", Fixed(summary.path_length_m, 2) + " m"},
         {"SLAM ATE (online / final, SE3-aligned)",
          have_ate ? Fixed(summary.ate_rmse_m, 4) + " / " + Fixed(summary.ate_final_rmse_m, 4) + " m" : "-"},
-        {"grid IoU (mean of free, occupied)", Fixed(iou.mean, 3) + " (" + Fixed(iou.free, 3) + ", " + Fixed(iou.occupied, 3) + ")"},
+        {"grid IoU (mean of free, occupied)",
+         Fixed(iou.mean, 3) + " (" + Fixed(iou.free, 3) + ", " + Fixed(iou.occupied, 3) + ")"},
     };
-    sim_internal::WriteReport(Join(dir, "report.html"), "simslam explore: " + fs::path(config.path).filename().string(), table,
+    sim_internal::WriteReport(Join(dir, "report.html"),
+                              "simslam explore: " + fs::path(config.path).filename().string(), table,
                               {Join(dir, "coverage.png"), Join(dir, "topdown.png")});
     Json timing;
     timing["wall_s"] = summary.wall_s;

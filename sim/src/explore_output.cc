@@ -65,10 +65,14 @@ std::string Base64(const std::string& bytes) {
 std::string HtmlEscape(const std::string& text) {
   std::string out;
   for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -79,8 +83,8 @@ std::string CoverageCsv(const std::vector<CoverageRow>& rows) {
   std::string csv = "step,t_s,coverage_m2,coverage_pct,collisions,path_m\n";
   char line[160];
   for (const CoverageRow& r : rows) {
-    std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.3f,%d,%.4f\n", r.step, r.t_s, r.coverage_m2, 100.0 * r.coverage,
-                  r.collisions, r.path_m);
+    std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.3f,%d,%.4f\n", r.step, r.t_s, r.coverage_m2,
+                  100.0 * r.coverage, r.collisions, r.path_m);
     csv += line;
   }
   return csv;
@@ -129,17 +133,20 @@ void WriteTopDown(const std::string& path, const TopDownLayers& layers, int scal
       cv::Scalar color = kGrey;
       if (grid.cells[i] == OccupancyGrid::kOccupied) color = cv::Scalar(40, 40, 40);
       if (grid.cells[i] == OccupancyGrid::kFree) color = cv::Scalar(235, 235, 235);
-      if ((*layers.explorable)[i]) color = (*layers.seen)[i] ? cv::Scalar(150, 220, 150) : cv::Scalar(250, 250, 250);
+      if ((*layers.explorable)[i])
+        color = (*layers.seen)[i] ? cv::Scalar(150, 220, 150) : cv::Scalar(250, 250, 250);
       const int row = grid.height - 1 - y;  // north up
       cv::rectangle(image, cv::Rect(x * scale, row * scale, scale, scale), color, cv::FILLED);
     }
   }
   const auto to_px = [&](const Eigen::Vector2d& p_world) {
     const Eigen::Vector2d c = (p_world - grid.origin.head<2>()) / grid.resolution * scale;
-    return cv::Point(static_cast<int>(std::lround(c.x())), grid.height * scale - static_cast<int>(std::lround(c.y())));
+    return cv::Point(static_cast<int>(std::lround(c.x())),
+                     grid.height * scale - static_cast<int>(std::lround(c.y())));
   };
   for (const auto& frontier : layers.frontiers) {
-    for (const Eigen::Vector2d& c : frontier) cv::circle(image, to_px(c), std::max(1, scale / 2), kOrange, cv::FILLED);
+    for (const Eigen::Vector2d& c : frontier)
+      cv::circle(image, to_px(c), std::max(1, scale / 2), kOrange, cv::FILLED);
   }
   const auto draw = [&](const std::vector<Eigen::Vector2d>& path_xy, const cv::Scalar& color) {
     std::vector<cv::Point> points;
@@ -160,12 +167,13 @@ void WriteReport(const std::string& path, const std::string& title,
                      "</title>\n<style>body{font-family:sans-serif;margin:2em}td{padding:2px 12px}"
                      "img{max-width:100%;border:1px solid #ccc;margin:8px 0}</style></head><body>\n";
   html += "<h1>" + HtmlEscape(title) + "</h1>\n<table>\n";
-  for (const auto& [key, value] : metrics) html += "<tr><td>" + HtmlEscape(key) + "</td><td>" + HtmlEscape(value) + "</td></tr>\n";
+  for (const auto& [key, value] : metrics)
+    html += "<tr><td>" + HtmlEscape(key) + "</td><td>" + HtmlEscape(value) + "</td></tr>\n";
   html += "</table>\n";
   for (const std::string& png : png_paths) {
     const std::string name = png.substr(png.find_last_of('/') + 1);  // the folder differs run to run
-    html += "<div><img alt=\"" + HtmlEscape(name) + "\" src=\"data:image/png;base64," + Base64(ReadFileBytes(png)) +
-            "\"></div>\n";
+    html += "<div><img alt=\"" + HtmlEscape(name) + "\" src=\"data:image/png;base64," +
+            Base64(ReadFileBytes(png)) + "\"></div>\n";
   }
   html += "</body></html>\n";
   WriteFileAtomic(path, html);

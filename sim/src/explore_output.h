@@ -27,11 +27,11 @@ std::string CoverageCsv(const std::vector<CoverageRow>& rows);
 void WriteCoveragePlot(const std::string& path, const std::vector<CoverageRow>& rows);
 
 struct TopDownLayers {
-  const OccupancyGrid* gt = nullptr;          // free light, occupied dark, unknown grey
+  const OccupancyGrid* gt = nullptr;  // free light, occupied dark, unknown grey
   const std::vector<uint8_t>* explorable = nullptr;
-  const std::vector<uint8_t>* seen = nullptr;  // explored = explorable and seen, tinted
-  std::vector<Eigen::Vector2d> true_path;      // world x-y
-  std::vector<Eigen::Vector2d> estimated_path;  // world x-y (SLAM poses through the start link)
+  const std::vector<uint8_t>* seen = nullptr;           // explored = explorable and seen, tinted
+  std::vector<Eigen::Vector2d> true_path;               // world x-y
+  std::vector<Eigen::Vector2d> estimated_path;          // world x-y (SLAM poses through the start link)
   std::vector<std::vector<Eigen::Vector2d>> frontiers;  // cells' world centres, per frontier
 };
 

@@ -24,7 +24,8 @@ std::string Join(const std::string& dir, const std::string& name) { return (fs::
 
 }  // namespace
 
-SequenceRecorder::SequenceRecorder(std::string seq_dir, const ExploreConfig& config, uint64_t depth_sensor_seed)
+SequenceRecorder::SequenceRecorder(std::string seq_dir, const ExploreConfig& config,
+                                   uint64_t depth_sensor_seed)
     : dir_(std::move(seq_dir)), config_(config), cloud_(kCloudVoxel) {
   writer_config_.path = config.path;
   writer_config_.text = config.text;
@@ -44,7 +45,8 @@ SequenceRecorder::SequenceRecorder(std::string seq_dir, const ExploreConfig& con
 }
 
 std::pair<std::string, std::string> SequenceRecorder::Add(int64_t t_ns, const Frame& frame,
-                                                          const ImageF32& depth_sensor, const SE3d& T_world_camera) {
+                                                          const ImageF32& depth_sensor,
+                                                          const SE3d& T_world_camera) {
   const std::string stamp = StampName(t_ns);
   if (!poses_.empty() && StampName(poses_.back().t_ns) == stamp) {
     throw InputError(dir_ + ": two steps 1 us apart or less (robot.control_rate_hz too high to record)");
@@ -57,8 +59,8 @@ std::pair<std::string, std::string> SequenceRecorder::Add(int64_t t_ns, const Fr
   const std::string rgb = write("rgb/" + stamp + ".png", frame.rgb);
   const std::string depth = write("depth/" + stamp + ".png", EncodeDepth(frame.depth_z));
   if (layout_.depth_sensor) write("depth_sensor/" + stamp + ".png", EncodeDepth(depth_sensor));
-  cloud_.Insert(VoxelizeFrame(static_cast<uint32_t>(poses_.size()), frame.range, frame.rgb, rays_, T_world_camera,
-                              kCloudVoxel));
+  cloud_.Insert(VoxelizeFrame(static_cast<uint32_t>(poses_.size()), frame.range, frame.rgb, rays_,
+                              T_world_camera, kCloudVoxel));
   poses_.push_back({t_ns, T_world_camera});
   T_world_camera_.push_back(T_world_camera);
   return {rgb, depth};
@@ -68,7 +70,8 @@ void SequenceRecorder::Finish(const Scene& scene, const CollisionChecker& checke
                               uint64_t scene_seed) {
   if (poses_.empty()) return;
   PlyData ply = CloudWithNormals(cloud_.SortedPoints(), T_world_camera_, checker);
-  ply.comments = {"simslam " SIMSLAM_VERSION " ground-truth cloud of an exploration run: one point per voxel of " +
+  ply.comments = {"simslam " SIMSLAM_VERSION
+                  " ground-truth cloud of an exploration run: one point per voxel of " +
                   FormatNumber(kCloudVoxel) + " m"};
   WritePly(Join(dir_, "gt_cloud.ply"), ply);
   GridOptions grid;
@@ -109,7 +112,8 @@ void SequenceRecorder::Finish(const Scene& scene, const CollisionChecker& checke
                             {"camera_height_m", config_.robot.camera_height}};
   manifest["counts"] = {{"frames", poses_.size()}, {"gt_cloud_points", ply.positions.size()}};
   Json files = Json::object();
-  for (const auto& [path, record] : known) files[path] = {{"bytes", record.bytes}, {"fnv1a64", HexDigest(record.fnv1a64)}};
+  for (const auto& [path, record] : known)
+    files[path] = {{"bytes", record.bytes}, {"fnv1a64", HexDigest(record.fnv1a64)}};
   manifest["files"] = std::move(files);
   WriteFileAtomic(Join(dir_, "manifest.json"), manifest.dump(1) + "\n");
 }

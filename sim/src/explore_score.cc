@@ -70,7 +70,8 @@ OccupancyGrid BuildSceneGrid(const CollisionChecker& checker, double floor_z, co
   return grid;
 }
 
-ExplorableArea FindExplorableArea(const OccupancyGrid& grid, const Eigen::Vector2d& start_xy, double robot_radius) {
+ExplorableArea FindExplorableArea(const OccupancyGrid& grid, const Eigen::Vector2d& start_xy,
+                                  double robot_radius) {
   ExplorableArea area;
   const size_t n = grid.cells.size();
   area.explorable.assign(n, 0);
@@ -94,7 +95,8 @@ ExplorableArea FindExplorableArea(const OccupancyGrid& grid, const Eigen::Vector
     }
   }
   int sx = 0, sy = 0;
-  if (!grid.WorldToCell(start_xy, &sx, &sy) || !standable[static_cast<size_t>(sy) * grid.width + sx]) return area;
+  if (!grid.WorldToCell(start_xy, &sx, &sy) || !standable[static_cast<size_t>(sy) * grid.width + sx])
+    return area;
   area.start_ok = true;
   std::deque<Eigen::Vector2i> queue = {Eigen::Vector2i(sx, sy)};
   area.reachable[static_cast<size_t>(sy) * grid.width + sx] = 1;
@@ -126,8 +128,8 @@ ExplorableArea FindExplorableArea(const OccupancyGrid& grid, const Eigen::Vector
   return area;
 }
 
-CoverageTracker::CoverageTracker(const OccupancyGrid& gt_grid, std::vector<uint8_t> explorable, double floor_z,
-                                 const RobotOptions& robot, const ScoringOptions& scoring)
+CoverageTracker::CoverageTracker(const OccupancyGrid& gt_grid, std::vector<uint8_t> explorable,
+                                 double floor_z, const RobotOptions& robot, const ScoringOptions& scoring)
     : explorable_(std::move(explorable)),
       floor_z_(floor_z),
       band_min_(floor_z + robot.obstacle_min_height),
@@ -161,7 +163,9 @@ void CoverageTracker::Integrate(const ImageF32& range, const RayTable& rays, con
   const int stride = scoring_.ray_stride;
   const int ox = static_cast<int>(std::floor((origin.x() - grid_origin.x()) / res));
   const int oy = static_cast<int>(std::floor((origin.y() - grid_origin.y()) / res));
-  const auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < observed_.width && y < observed_.height; };
+  const auto inside = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < observed_.width && y < observed_.height;
+  };
   for (int py = stride / 2; py < range.height; py += stride) {
     for (int px = stride / 2; px < range.width; px += stride) {
       const float r = range.at(px, py);
@@ -172,10 +176,12 @@ void CoverageTracker::Integrate(const ImageF32& range, const RayTable& rays, con
       // The part of the ray below the band's top: the free path a 2.5D map
       // can claim (above it the ray passes over whatever stands below).
       double t_free = 1.0;
-      if (end.z() > band_max_ && origin.z() < band_max_) t_free = (band_max_ - origin.z()) / (end.z() - origin.z());
+      if (end.z() > band_max_ && origin.z() < band_max_)
+        t_free = (band_max_ - origin.z()) / (end.z() - origin.z());
       if (origin.z() >= band_max_) t_free = 0.0;
       const Eigen::Vector2d a = (origin.head<2>() - grid_origin) / res;
-      const Eigen::Vector2d b = (origin.head<2>() + t_free * (end.head<2>() - origin.head<2>()) - grid_origin) / res;
+      const Eigen::Vector2d b =
+          (origin.head<2>() + t_free * (end.head<2>() - origin.head<2>()) - grid_origin) / res;
       // Amanatides-Woo traversal from a to b over the cells.
       int x = ox, y = oy;
       const int ex = static_cast<int>(std::floor(b.x())), ey = static_cast<int>(std::floor(b.y()));
@@ -184,8 +190,12 @@ void CoverageTracker::Integrate(const ImageF32& range, const RayTable& rays, con
       const double inf = std::numeric_limits<double>::infinity();
       const double t_dx = delta.x() != 0.0 ? std::abs(1.0 / delta.x()) : inf;
       const double t_dy = delta.y() != 0.0 ? std::abs(1.0 / delta.y()) : inf;
-      double t_x = delta.x() != 0.0 ? ((step_x > 0 ? std::floor(a.x()) + 1.0 - a.x() : a.x() - std::floor(a.x())) * t_dx) : inf;
-      double t_y = delta.y() != 0.0 ? ((step_y > 0 ? std::floor(a.y()) + 1.0 - a.y() : a.y() - std::floor(a.y())) * t_dy) : inf;
+      double t_x = delta.x() != 0.0
+                       ? ((step_x > 0 ? std::floor(a.x()) + 1.0 - a.x() : a.x() - std::floor(a.x())) * t_dx)
+                       : inf;
+      double t_y = delta.y() != 0.0
+                       ? ((step_y > 0 ? std::floor(a.y()) + 1.0 - a.y() : a.y() - std::floor(a.y())) * t_dy)
+                       : inf;
       const bool end_in_band = hit && end.z() >= band_min_ && end.z() <= band_max_;
       const bool end_floor = hit && end.z() < band_min_;
       while (true) {
@@ -233,7 +243,8 @@ GridIoU CompareGrids(const OccupancyGrid& gt, const OccupancyGrid& map, const SE
       const int8_t truth = gt.at(x, y);
       if (truth == OccupancyGrid::kUnknown) continue;
       const Eigen::Vector2d c = gt.CellCenter(x, y);
-      const Eigen::Vector3d p_map = T_map_world * Eigen::Vector3d(c.x(), c.y(), T_world_map.translation().z());
+      const Eigen::Vector3d p_map =
+          T_map_world * Eigen::Vector3d(c.x(), c.y(), T_world_map.translation().z());
       int mx = 0, my = 0;
       const int8_t estimate =
           map.WorldToCell(p_map.head<2>(), &mx, &my) ? map.at(mx, my) : int8_t{OccupancyGrid::kUnknown};

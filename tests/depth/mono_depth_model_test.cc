@@ -68,8 +68,9 @@ TEST_F(MonoDepthModelTest, TruncatedModelIsRefused) {
 
 TEST(MonoDepthModel, WrongInputShapeNamesTheShape) {
   const std::string path = kData + "wrong_input_shape.onnx";
-  EXPECT_EQ(test::InputErrorMessage([&] { MonoDepthModel(path, 2); }),
-            path + ": model input is 1x1x96x128, simslam needs a fixed 1x3xHxW RGB input (H, W multiples of 16)");
+  EXPECT_EQ(
+      test::InputErrorMessage([&] { MonoDepthModel(path, 2); }),
+      path + ": model input is 1x1x96x128, simslam needs a fixed 1x3xHxW RGB input (H, W multiples of 16)");
 }
 
 }  // namespace

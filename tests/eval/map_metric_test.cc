@@ -107,7 +107,8 @@ std::vector<Eigen::Vector3f> NoisyFloorStrongCeiling() {
     state = state * 6364136223846793005ull + 1442695040888963407ull;
     return static_cast<float>(state >> 40) / static_cast<float>(1 << 24);
   };
-  for (int i = 0; i < 12000; ++i) points.emplace_back(4 * uniform(), 4 * uniform(), 0.03f * (2 * uniform() - 1));
+  for (int i = 0; i < 12000; ++i)
+    points.emplace_back(4 * uniform(), 4 * uniform(), 0.03f * (2 * uniform() - 1));
   for (int i = 0; i < 30000; ++i) points.emplace_back(4 * uniform(), 4 * uniform(), 2.56f);
   for (int i = 0; i < 58000; ++i) {
     const float s = 4 * uniform();

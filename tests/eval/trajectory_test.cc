@@ -401,8 +401,11 @@ namespace {
 // as the script does it, on 4x4 matrices: pairs (i, i + 1) except the one
 // ending at the last frame, error = ominus(ominus(est_j, est_i), ominus(gt_j, gt_i))
 // with ominus(a, b) = a^-1 b.
-double TumScriptRpeRmse(const std::vector<StampedPose>& gt, const std::vector<StampedPose>& est, size_t* pairs) {
-  const auto ominus = [](const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) { return Eigen::Matrix4d(a.inverse() * b); };
+double TumScriptRpeRmse(const std::vector<StampedPose>& gt, const std::vector<StampedPose>& est,
+                        size_t* pairs) {
+  const auto ominus = [](const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+    return Eigen::Matrix4d(a.inverse() * b);
+  };
   double sum = 0.0;
   *pairs = 0;
   for (size_t i = 0; i + 1 < gt.size() - 1; ++i) {
@@ -422,7 +425,8 @@ TEST(RpeTest, TumCompatReproducesTheScriptAndDiffersFromTheDefinition) {
   TestRng rng(5);
   for (StampedPose& p : est) {
     const Eigen::Vector3d omega(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02));
-    p.T_world_camera = p.T_world_camera * SE3d(ExpSO3(omega), Eigen::Vector3d(rng.Uniform(-0.01, 0.01), 0, 0));
+    p.T_world_camera =
+        p.T_world_camera * SE3d(ExpSO3(omega), Eigen::Vector3d(rng.Uniform(-0.01, 0.01), 0, 0));
   }
   TrajectoryEvalOptions options;
   options.alignment = AlignmentType::kNone;

@@ -35,7 +35,8 @@ void AddBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, PlyData* mesh)
   for (int i = 0; i < 8; ++i)
     mesh->positions.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
   // Two triangles per face, corners as bit patterns of (x, y, z).
-  const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+  const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                           {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
   for (const auto& f : faces) {
     mesh->faces.emplace_back(base + f[0], base + f[1], base + f[2]);
     mesh->faces.emplace_back(base + f[0], base + f[2], base + f[3]);
@@ -88,9 +89,9 @@ std::vector<SE3d> Tour() {
 std::vector<Eigen::Vector3f> Voxelise(const std::vector<Eigen::Vector3f>& cloud, double voxel) {
   std::map<std::tuple<int, int, int>, std::pair<Eigen::Vector3d, int>> cells;
   for (const Eigen::Vector3f& p : cloud) {
-    auto& [sum, count] = cells[{static_cast<int>(std::floor(p.x() / voxel)),
-                                static_cast<int>(std::floor(p.y() / voxel)),
-                                static_cast<int>(std::floor(p.z() / voxel))}];
+    auto& [sum, count] =
+        cells[{static_cast<int>(std::floor(p.x() / voxel)), static_cast<int>(std::floor(p.y() / voxel)),
+               static_cast<int>(std::floor(p.z() / voxel))}];
     if (count == 0) sum.setZero();
     sum += p.cast<double>();
     ++count;
@@ -117,7 +118,8 @@ TEST(ViewVisibilityTest, GroundTruthScoredAgainstItselfIsPerfectAtAnyDensity) {
     EXPECT_GT(r.all.n, r.points / 2);  // the tour sees most of the room
     EXPECT_GT(r.hidden, 0u);           // the pillar does hide something
     if (voxel == 0.0) {
-      for (const ViewMetricValues* v : {&r.first, &r.last, &r.closest, &r.all}) EXPECT_LT(v->ame, kSelfScoreMax);
+      for (const ViewMetricValues* v : {&r.first, &r.last, &r.closest, &r.all})
+        EXPECT_LT(v->ame, kSelfScoreMax);
     }
     scores.push_back(r.all.ame);
   }
@@ -238,7 +240,8 @@ TEST(ViewVisibilityTest, WallBehindAnotherIsHiddenAtAnyDistance) {
     // front wall alone.
     ViewMetricOptions fov;
     fov.visibility = Visibility::kFieldOfView;
-    const std::vector<Eigen::Vector3f> front(map.begin(), map.begin() + static_cast<std::ptrdiff_t>(front_points));
+    const std::vector<Eigen::Vector3f> front(map.begin(),
+                                             map.begin() + static_cast<std::ptrdiff_t>(front_points));
     const size_t front_in_view = EvaluateViewMetric(front, poses, poses, camera, *gt, fov).all.n;
     // Exactly those are scored, each at least 1 m in front of the GT along
     // its ray (a back-wall point taken as seen would score 0).

@@ -40,7 +40,8 @@ TEST(ToPlanarPose, YawIsTheOpticalAxisOnTheFloor) {
 TEST(HeadingError, SignedAndWrapped) {
   EXPECT_NEAR(HeadingError(At(0, 0, 0), Eigen::Vector2d(0, 1)), std::numbers::pi / 2, kTol);
   EXPECT_NEAR(HeadingError(At(0, 0, 0), Eigen::Vector2d(0, -1)), -std::numbers::pi / 2, kTol);
-  EXPECT_NEAR(HeadingError(At(0, 0, 3.0), Eigen::Vector2d(1, -0.1)), std::remainder(std::atan2(-0.1, 1) - 3.0, 2 * std::numbers::pi), kTol);
+  EXPECT_NEAR(HeadingError(At(0, 0, 3.0), Eigen::Vector2d(1, -0.1)),
+              std::remainder(std::atan2(-0.1, 1) - 3.0, 2 * std::numbers::pi), kTol);
   EXPECT_NEAR(HeadingError(At(0, 0, 0), Eigen::Vector2d(-1, 0)), std::numbers::pi, kTol);
 }
 
@@ -116,7 +117,8 @@ TEST(DiscreteRule, ConvergesWithoutOscillation) {
       ASSERT_LE(++turns, 18);
     }
     EXPECT_LE(std::abs(std::remainder(pose.yaw, 2 * std::numbers::pi)), 5 * kDeg + kTol);
-    EXPECT_EQ(turns, std::max(0, static_cast<int>(std::ceil((std::abs(degrees) - 5.0) / 10.0 - kTol)))) << degrees;
+    EXPECT_EQ(turns, std::max(0, static_cast<int>(std::ceil((std::abs(degrees) - 5.0) / 10.0 - kTol))))
+        << degrees;
   }
 }
 

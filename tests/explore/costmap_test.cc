@@ -28,7 +28,8 @@ TEST(SquaredDistanceTransform, EqualsBruteForceOnRandomImages) {
         double best = std::numeric_limits<double>::infinity();
         for (int sy = 0; sy < h; ++sy) {
           for (int sx = 0; sx < w; ++sx) {
-            if (seed[static_cast<size_t>(sy) * w + sx]) best = std::min(best, double((x - sx) * (x - sx) + (y - sy) * (y - sy)));
+            if (seed[static_cast<size_t>(sy) * w + sx])
+              best = std::min(best, double((x - sx) * (x - sx) + (y - sy) * (y - sy)));
           }
         }
         const float got = d2[static_cast<size_t>(y) * w + x];
@@ -63,8 +64,8 @@ TEST(BuildCostmap, LethalAndInflationAtKnownDistances) {
       }
     }
   }
-  EXPECT_TRUE(costmap.Lethal(23, 20));    // 0.15 m
-  EXPECT_FALSE(costmap.Lethal(24, 20));   // 0.20 m
+  EXPECT_TRUE(costmap.Lethal(23, 20));   // 0.15 m
+  EXPECT_FALSE(costmap.Lethal(24, 20));  // 0.20 m
   EXPECT_NEAR(costmap.cost[costmap.Index(24, 20)], std::exp(-0.2), 1e-6);
 }
 

@@ -13,7 +13,8 @@ constexpr double kShortTimeoutS = 2.0;
 
 PolicyOptions AgentOptions(const std::string& mode) {
   PolicyOptions options;
-  options.agent_command = std::string("/usr/bin/python3 ") + SIMSLAM_SOURCE_DIR + "/tests/explore/agent_fixture.py " + mode;
+  options.agent_command =
+      std::string("/usr/bin/python3 ") + SIMSLAM_SOURCE_DIR + "/tests/explore/agent_fixture.py " + mode;
   options.agent_timeout_s = kShortTimeoutS;
   return options;
 }

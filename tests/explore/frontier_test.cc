@@ -96,7 +96,8 @@ TEST(FindFrontiers, RobotInTheSealedRoomFindsOnlyItsFrontiers) {
 TEST(FindFrontiers, DiagonalCellsFormOneCluster) {
   // A staircase edge: frontier cells touch only at corners with 4-neighbour
   // detection, and 8-connected clustering joins them.
-  const OccupancyGrid grid = GridFromArt({"....?????", ".....????", "......???", ".......??", "........?"}, kRes);
+  const OccupancyGrid grid =
+      GridFromArt({"....?????", ".....????", "......???", ".......??", "........?"}, kRes);
   FrontierOptions options;
   options.min_frontier_size_m = 0.0;
   const std::vector<Frontier> frontiers = FindFrontiers(grid, Eigen::Vector2i(0, 0), options);
@@ -111,7 +112,8 @@ TEST(FindFrontiers, NoFreeCellNearTheRobotFindsNothing) {
 
 TEST(FindFrontiers, UtilityUsesThePlannersPathCostInMetres) {
   // A corridor 9 cells long; without inflation or a footprint every free step costs its length.
-  const OccupancyGrid grid = GridFromArt({"###########", "#.........?", "#.........?", "#.........?", "###########"}, kRes);
+  const OccupancyGrid grid =
+      GridFromArt({"###########", "#.........?", "#.........?", "#.........?", "###########"}, kRes);
   CostmapOptions costmap_options;
   costmap_options.robot_radius_m = 0.0;
   costmap_options.inflation_radius_m = 0.0;
@@ -129,13 +131,12 @@ TEST(FindFrontiers, UtilityUsesThePlannersPathCostInMetres) {
 }
 
 TEST(FindFrontiers, SortedByUtilityNearBeatsFarOfEqualSize) {
-  const OccupancyGrid grid = GridFromArt({"#####################",
-                                          "?...................?",
-                                          "?...................?",
-                                          "?...................?",
-                                          "#####################"},
-                                         kRes);
-  const Costmap costmap = BuildCostmap(grid, CostmapOptions{.robot_radius_m = 0.0, .inflation_radius_m = 0.0});
+  const OccupancyGrid grid =
+      GridFromArt({"#####################", "?...................?", "?...................?",
+                   "?...................?", "#####################"},
+                  kRes);
+  const Costmap costmap =
+      BuildCostmap(grid, CostmapOptions{.robot_radius_m = 0.0, .inflation_radius_m = 0.0});
   const Eigen::Vector2i robot(5, 2);
   const std::optional<DistanceField> field = ComputeDistanceField(costmap, robot, PlannerOptions());
   ASSERT_TRUE(field);
@@ -150,8 +151,8 @@ TEST(FindFrontiers, SortedByUtilityNearBeatsFarOfEqualSize) {
 TEST(FindFrontiers, GoalFallsBackToAReachableCellWhenTheFrontierIsInsideTheFootprint) {
   // A frontier in a 3-cell-wide corridor end: every frontier cell is within
   // the robot radius of a wall, so the goal is the nearest reachable cell.
-  const OccupancyGrid grid = GridFromArt({"#########", "#.......#", "#.......#", "#.......#", "#.......#", "#.......#",
-                                          "###...###", "###???###"},
+  const OccupancyGrid grid = GridFromArt({"#########", "#.......#", "#.......#", "#.......#", "#.......#",
+                                          "#.......#", "###...###", "###???###"},
                                          0.05);
   CostmapOptions costmap_options;
   costmap_options.robot_radius_m = 0.12;  // 2.4 cells: the whole 3-wide gap and the row above it are lethal

@@ -16,7 +16,9 @@ inline OccupancyGrid GridFromArt(const std::vector<std::string>& rows, double re
   for (int r = 0; r < h; ++r) {
     for (int x = 0; x < w; ++x) {
       const char c = rows[r][x];
-      grid.at(x, h - 1 - r) = c == '#' ? OccupancyGrid::kOccupied : c == '?' ? OccupancyGrid::kUnknown : OccupancyGrid::kFree;
+      grid.at(x, h - 1 - r) = c == '#'   ? OccupancyGrid::kOccupied
+                              : c == '?' ? OccupancyGrid::kUnknown
+                                         : OccupancyGrid::kFree;
     }
   }
   return grid;

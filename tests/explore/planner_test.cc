@@ -59,7 +59,8 @@ OccupancyGrid RandomMaze(uint64_t seed, int w, int h) {
     }
   }
   for (int i = 0; i < 30; ++i) {
-    grid.at(static_cast<int>(rng.UniformInt(0, w - 1)), static_cast<int>(rng.UniformInt(0, h - 1))) = OccupancyGrid::kUnknown;
+    grid.at(static_cast<int>(rng.UniformInt(0, w - 1)), static_cast<int>(rng.UniformInt(0, h - 1))) =
+        OccupancyGrid::kUnknown;
   }
   return grid;
 }
@@ -152,7 +153,8 @@ TEST(PlanAStar, UnreachableBehindAWallIsNullopt) {
   costmap_options.robot_radius_m = 0.0;
   const Costmap costmap = BuildCostmap(grid, costmap_options);
   EXPECT_FALSE(PlanAStar(costmap, Eigen::Vector2i(0, 1), Eigen::Vector2i(8, 1), PlannerOptions()));
-  EXPECT_FALSE(PlanAStar(costmap, Eigen::Vector2i(0, 1), Eigen::Vector2i(4, 1), PlannerOptions()));  // goal lethal
+  EXPECT_FALSE(
+      PlanAStar(costmap, Eigen::Vector2i(0, 1), Eigen::Vector2i(4, 1), PlannerOptions()));  // goal lethal
   EXPECT_TRUE(PlanAStar(costmap, Eigen::Vector2i(0, 1), Eigen::Vector2i(3, 2), PlannerOptions()));
 }
 
@@ -162,7 +164,8 @@ TEST(PlanAStar, StraightCorridorHasTheStraightLength) {
   CostmapOptions costmap_options;
   costmap_options.robot_radius_m = 0.0;
   const Costmap costmap = BuildCostmap(grid, costmap_options);
-  const std::optional<Path> path = PlanAStar(costmap, Eigen::Vector2i(0, 2), Eigen::Vector2i(49, 2), PlannerOptions());
+  const std::optional<Path> path =
+      PlanAStar(costmap, Eigen::Vector2i(0, 2), Eigen::Vector2i(49, 2), PlannerOptions());
   ASSERT_TRUE(path);
   EXPECT_NEAR(path->length_m, 49 * 0.05, kCostTol);
   EXPECT_EQ(path->cells.size(), 50u);

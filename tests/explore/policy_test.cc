@@ -25,7 +25,9 @@ constexpr double kMinCoverage = 0.97;
 class GridWorld {
  public:
   // An 8 m x 6 m flat: three rooms, two doors, a table in the big room.
-  GridWorld() : truth_(160, 120, kRes, Eigen::Vector2d(-1.0, -1.0)), map_(160, 120, kRes, Eigen::Vector2d(-1.0, -1.0)) {
+  GridWorld()
+      : truth_(160, 120, kRes, Eigen::Vector2d(-1.0, -1.0)),
+        map_(160, 120, kRes, Eigen::Vector2d(-1.0, -1.0)) {
     std::fill(truth_.cells.begin(), truth_.cells.end(), OccupancyGrid::kFree);
     // Cells whose centres lie in the box [x0, x1] x [y0, y1] become `cell`.
     auto fill = [&](double x0, double y0, double x1, double y1, int8_t cell) {
@@ -36,7 +38,9 @@ class GridWorld {
         }
       }
     };
-    auto wall = [&](double x0, double y0, double x1, double y1) { fill(x0, y0, x1, y1, OccupancyGrid::kOccupied); };
+    auto wall = [&](double x0, double y0, double x1, double y1) {
+      fill(x0, y0, x1, y1, OccupancyGrid::kOccupied);
+    };
     wall(-1.0, -1.0, 7.0, -0.9);  // outer walls
     wall(-1.0, 4.9, 7.0, 5.0);
     wall(-1.0, -1.0, -0.9, 5.0);
@@ -53,7 +57,8 @@ class GridWorld {
     for (int y = 0; y < truth_.height; ++y) {
       for (int x = 0; x < truth_.width; ++x) {
         const Eigen::Vector2d c = truth_.CellCenter(x, y);
-        if (std::abs(c.x() - p_world.x()) <= half_m && std::abs(c.y() - p_world.y()) <= half_m) invisible_.push_back({x, y});
+        if (std::abs(c.x() - p_world.x()) <= half_m && std::abs(c.y() - p_world.y()) <= half_m)
+          invisible_.push_back({x, y});
       }
     }
   }
@@ -389,7 +394,8 @@ ImageF32 WallDepth(const CameraModel& camera, const PlanarPose& pose, double cam
       const Eigen::Vector3d ray = camera.Unproject(Eigen::Vector2d(u, v));  // z = 1
       // Horizontal direction of the ray in the world (forward 1, left -x).
       const double dir_x = std::cos(pose.yaw) * 1.0 - std::sin(pose.yaw) * -ray.x();
-      double z = dir_x > 1e-9 ? (wall_x - pose.position.x()) / dir_x : std::numeric_limits<double>::infinity();
+      double z =
+          dir_x > 1e-9 ? (wall_x - pose.position.x()) / dir_x : std::numeric_limits<double>::infinity();
       if (ray.y() > 0.0) z = std::min(z, camera_z / ray.y());  // the floor
       depth.at(u, v) = z <= 8.0 ? static_cast<float>(z) : 0.0f;
     }

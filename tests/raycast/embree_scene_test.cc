@@ -14,8 +14,10 @@ constexpr float kFloatTolerance = 1e-5f;  // float rays over a few metres
 // The box [0, 4] x [0, 3] x [0, 2] as 12 triangles.
 void AddBox(EmbreeScene* scene) {
   std::vector<Eigen::Vector3f> positions;
-  for (int i = 0; i < 8; ++i) positions.emplace_back(i & 1 ? 4.0f : 0.0f, i & 2 ? 3.0f : 0.0f, i & 4 ? 2.0f : 0.0f);
-  const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+  for (int i = 0; i < 8; ++i)
+    positions.emplace_back(i & 1 ? 4.0f : 0.0f, i & 2 ? 3.0f : 0.0f, i & 4 ? 2.0f : 0.0f);
+  const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                           {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
   std::vector<Eigen::Vector3i> triangles;
   for (const auto& f : faces) {
     triangles.emplace_back(f[0], f[1], f[2]);
@@ -50,7 +52,8 @@ TEST(EmbreeSceneTest, PacketsEqualSingleRaysAndMissesAreInfinite) {
   }
   std::vector<float> distances(directions.size());
   scene.CastFrom(origin, directions.data(), directions.size(), distances.data());
-  for (size_t i = 0; i < directions.size(); ++i) EXPECT_EQ(distances[i], *scene.Cast(origin, directions[i])) << i;
+  for (size_t i = 0; i < directions.size(); ++i)
+    EXPECT_EQ(distances[i], *scene.Cast(origin, directions[i])) << i;
   // From outside, looking away: nothing.
   const Eigen::Vector3f away(1.0f, 0.0f, 0.0f);
   const Eigen::Vector3f outside(10.0f, 1.0f, 1.0f);

@@ -2,6 +2,8 @@
 // GT explorable area and coverage on box rooms with answers written down by
 // hand, a short closed-loop run on the small apartment, determinism, and bad
 // input.
+#include "simslam/sim/explore_loop.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +15,6 @@
 #include "generate_fixture.h"
 #include "simslam/core/fs.h"
 #include "simslam/scenes/scene_config.h"
-#include "simslam/sim/explore_loop.h"
 #include "simslam/sim/explore_score.h"
 
 namespace simslam {
@@ -44,7 +45,9 @@ RobotOptions NoiselessRobot() {
   return robot;
 }
 
-std::string SmallApartmentConfig() { return std::string(SIMSLAM_SOURCE_DIR) + "/configs/explore/small_apartment.yaml"; }
+std::string SmallApartmentConfig() {
+  return std::string(SIMSLAM_SOURCE_DIR) + "/configs/explore/small_apartment.yaml";
+}
 
 TEST(RobotMotionTest, MotionIntoAWallStopsAtContactAndCountsOneCollision) {
   const Scene scene = BoxRoom();  // interior [0, 4] x [0, 3], floor at z = 0
@@ -181,7 +184,8 @@ TEST(CoverageTest, OneViewCoversTheWedgeInFrontOfTheCamera) {
   EXPECT_EQ(coverage.covered_cells(), once);
   const SE3d T_world_back = CameraPoseOf({{2.0, 1.5}, std::numbers::pi}, robot.camera_height);
   coverage.Integrate(CastRange(checker, rays, T_world_back), rays, T_world_back);
-  EXPECT_NEAR(coverage.covered_m2(), 2.0 * wedge_m2, 2.0 * edges_m * scoring.grid_resolution * kEdgeCellFraction);
+  EXPECT_NEAR(coverage.covered_m2(), 2.0 * wedge_m2,
+              2.0 * edges_m * scoring.grid_resolution * kEdgeCellFraction);
   // The oracle's map holds the east wall as occupied where it was seen (its
   // face x = 4 is a cell edge: its points fall on either side).
   int cx = 0, cy = 0;
@@ -242,7 +246,8 @@ TEST(ExploreLoopTest, FrontierWithSlamExploresAndIsDeterministic) {
 TEST(ExploreLoopTest, StartInsideAWallIsBadInputAndMarksTheRunIncomplete) {
   TempDir dir;
   // Inside the outer west wall (0.12 m thick) of the flat, half-way up.
-  const Box3 bounds = LoadSceneFromPath(std::string(SIMSLAM_SOURCE_DIR) + "/configs/scenes/small_apartment.yaml").Bounds();
+  const Box3 bounds =
+      LoadSceneFromPath(std::string(SIMSLAM_SOURCE_DIR) + "/configs/scenes/small_apartment.yaml").Bounds();
   const double x = bounds.min.x() + 0.06, y = 0.5 * (bounds.min.y() + bounds.max.y());
   std::string text = ReadFileBytes(SmallApartmentConfig());
   text.replace(text.find("  camera_height: 0.8"), 0,
@@ -264,8 +269,9 @@ TEST(ExploreConfigTest, BadKeysAndNamesAreLocatedErrors) {
   EXPECT_NE(testing::InputErrorOf([&] { LoadExploreConfig(unknown_key); }).find("speed"), std::string::npos);
   ExploreOverrides policy;
   policy.policy = "teleport";
-  EXPECT_NE(testing::InputErrorOf([&] { LoadExploreConfig(SmallApartmentConfig(), policy); }).find("--policy"),
-            std::string::npos);
+  EXPECT_NE(
+      testing::InputErrorOf([&] { LoadExploreConfig(SmallApartmentConfig(), policy); }).find("--policy"),
+      std::string::npos);
   // A 1 m robot's spheres do not fit the default 0.1-0.9 m band.
   std::string wide = base;
   wide.replace(wide.find("  radius: 0.18"), std::string("  radius: 0.18").size(), "  radius: 0.5");

@@ -37,9 +37,9 @@ struct MaoMapsValues {
 
 struct MaoMapsResult {
   size_t gt_voxels = 0;
-  size_t est_voxels = 0;          // occupied leaves scored (their "slam octomap" nodes)
-  size_t not_visible = 0;         // est voxels seen from no pose
-  size_t no_correspondence = 0;   // seen, but no picked ray met an occupied GT voxel
+  size_t est_voxels = 0;         // occupied leaves scored (their "slam octomap" nodes)
+  size_t not_visible = 0;        // est voxels seen from no pose
+  size_t no_correspondence = 0;  // seen, but no picked ray met an occupied GT voxel
   MaoMapsValues first, last, nearest, all;
 };
 

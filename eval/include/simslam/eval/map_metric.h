@@ -52,7 +52,7 @@ struct FloorOptions {
   // RANSAC, when no dataset gives the floor level: planes tilted more than
   // this from horizontal are not floors (a SLAM world is gravity-aligned to
   // a few degrees).
-  double max_tilt_rad = 0.1745;  // 10 deg
+  double max_tilt_rad = 0.1745;     // 10 deg
   double inlier_distance_m = 0.02;  // a plane's support: points this close to it
   // A floor holds at least this share of the cloud: a room's floor is 20-50 %
   // of its surface, a table top or a shelf a few per cent.

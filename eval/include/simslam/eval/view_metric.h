@@ -113,17 +113,17 @@ struct ViewMetricValues {
 struct ViewMetricResult {
   size_t points = 0;
   size_t frames = 0;
-  size_t never_seen = 0;       // in no frame's view (FOV, range, z-buffer)
-  size_t no_hit = 0;           // seen, but no ray of theirs hit the GT
-  size_t correspondences = 0;  // (point, t) pairs seen with a hit
-  size_t ray_misses = 0;       // (point, t) pairs seen whose ray hit nothing
-  size_t hidden = 0;           // (point, t) pairs in the field of view but hidden
-  double map_spacing_m = 0.0;  // s used by the visibility test
+  size_t never_seen = 0;              // in no frame's view (FOV, range, z-buffer)
+  size_t no_hit = 0;                  // seen, but no ray of theirs hit the GT
+  size_t correspondences = 0;         // (point, t) pairs seen with a hit
+  size_t ray_misses = 0;              // (point, t) pairs seen whose ray hit nothing
+  size_t hidden = 0;                  // (point, t) pairs in the field of view but hidden
+  double map_spacing_m = 0.0;         // s used by the visibility test
   bool map_spacing_measured = false;  // s came from the map, not from the options
-  ViewMetricValues first;      // first t in view (with a hit)
-  ViewMetricValues last;       // last t in view
-  ViewMetricValues closest;    // t with the estimated camera nearest the point
-  ViewMetricValues all;        // every t in view: per-point mean distance, then RMS
+  ViewMetricValues first;             // first t in view (with a hit)
+  ViewMetricValues last;              // last t in view
+  ViewMetricValues closest;           // t with the estimated camera nearest the point
+  ViewMetricValues all;               // every t in view: per-point mean distance, then RMS
   // Per map point, in input order: its `all` distance d_i = mean_t ||m* - f_t||,
   // NaN when the point was never seen or no ray of its hit the GT. The
   // report colours the map by it.

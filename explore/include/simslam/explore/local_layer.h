@@ -84,7 +84,9 @@ class LocalObstacleLayer {
   // only moves away from do not count.
   double FreeDistanceAhead(double radius_m) const;
   // A straight forward move of distance_m is blocked by the layer.
-  bool ForwardBlocked(double distance_m, double radius_m) const { return FreeDistanceAhead(radius_m) < distance_m; }
+  bool ForwardBlocked(double distance_m, double radius_m) const {
+    return FreeDistanceAhead(radius_m) < distance_m;
+  }
   // +1 when the nearest obstacle ahead lies on the right (turn left), -1 on
   // the left, 0 when nothing is ahead.
   double TurnAwaySign(double radius_m) const;

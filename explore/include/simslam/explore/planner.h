@@ -24,10 +24,10 @@ struct PlannerOptions {
 };
 
 struct Path {
-  std::vector<Eigen::Vector2i> cells;          // start to goal, 8-connected
-  std::vector<Eigen::Vector2d> points_world;   // the cells' centres
-  double length_m = 0.0;                       // geometric length
-  double cost_m = 0.0;                         // weighted length, what the search minimised
+  std::vector<Eigen::Vector2i> cells;         // start to goal, 8-connected
+  std::vector<Eigen::Vector2d> points_world;  // the cells' centres
+  double length_m = 0.0;                      // geometric length
+  double cost_m = 0.0;                        // weighted length, what the search minimised
 };
 
 // The cell the search starts from for a robot at `start` (itself, or the

@@ -39,10 +39,11 @@ const char* ExploreActionName(ExploreAction::Kind kind);
 struct ExploreObservation {
   int step = 0;
   int64_t t_ns = 0;
-  std::optional<SE3d> T_world_camera;  // the pose the policy may use (SLAM's, or the oracle's); nullopt when lost
+  std::optional<SE3d>
+      T_world_camera;  // the pose the policy may use (SLAM's, or the oracle's); nullopt when lost
   TrackingState tracking = TrackingState::kTracking;
-  int features = 0;  // features the SLAM found in this frame (TrackResult::features)
-  int inliers = 0;   // map points that supported its pose (TrackResult::inliers)
+  int features = 0;                     // features the SLAM found in this frame (TrackResult::features)
+  int inliers = 0;                      // map points that supported its pose (TrackResult::inliers)
   const OccupancyGrid* grid = nullptr;  // the live map (SLAM's); may be empty early on
   bool bumped = false;                  // the last motion was stopped by contact (a bump sensor)
   // This step's depth_z image (metres, 0 = no measurement; what the SLAM was
@@ -50,8 +51,8 @@ struct ExploreObservation {
   // frontier policy's local obstacle layer. Either may be null.
   const ImageF32* depth_z = nullptr;
   const CameraModel* camera = nullptr;
-  std::string rgb_path, depth_path;     // files of this step's images, for external agents (may be empty)
-  std::string grid_path;                // the grid as a map_server YAML, for external agents (may be empty)
+  std::string rgb_path, depth_path;  // files of this step's images, for external agents (may be empty)
+  std::string grid_path;             // the grid as a map_server YAML, for external agents (may be empty)
 };
 
 // done: explored / budget / no reachable frontier; reason says which.
@@ -75,7 +76,7 @@ struct PolicyOptions {
   ActionMode mode = ActionMode::kDiscrete;
   uint64_t seed = 0;  // the random walker's turns (the frontier policy is deterministic)
 
-  CostmapOptions costmap;      // robot_radius_m (0.18) lives here
+  CostmapOptions costmap;  // robot_radius_m (0.18) lives here
   PlannerOptions planner;
   FrontierOptions frontier;
   ControllerOptions controller;

@@ -19,11 +19,11 @@
 namespace simslam {
 
 struct RobotOptions {
-  double radius = 0.18;         // m, a round base (TurtleBot 2 / LoCoBot class)
-  double height = 0.9;          // m; obstacles between obstacle_min_height and this block the robot
+  double radius = 0.18;              // m, a round base (TurtleBot 2 / LoCoBot class)
+  double height = 0.9;               // m; obstacles between obstacle_min_height and this block the robot
   double obstacle_min_height = 0.1;  // m above the floor: thresholds and rugs below it do not block
-  double camera_height = 0.8;   // m, the camera's mount height above the floor (level, at the base's centre)
-  double forward_step = 0.25;   // m, the discrete forward action (Habitat's)
+  double camera_height = 0.8;  // m, the camera's mount height above the floor (level, at the base's centre)
+  double forward_step = 0.25;  // m, the discrete forward action (Habitat's)
   double turn_step = 0.17453292519943295;  // rad, the discrete turn (10 deg, Habitat's)
   // Continuous mode: v in [0, max_speed], |omega| <= max_angular_speed, with
   // the acceleration limits between control periods (DiffDriveOptions).
@@ -74,7 +74,7 @@ struct ExploreConfig {
   std::string policy = "frontier";  // frontier | random | external
   PolicyOptions policy_options;     // mode, seed and robot sizes are filled in from the rest
   PoseSource pose = PoseSource::kSlam;
-  int steps = 1000;  // step budget (ANS's 1000)
+  int steps = 1000;   // step budget (ANS's 1000)
   uint64_t seed = 1;  // actuation noise, start pose, render jitter, sensor noise, random policy
   // Mapping inline (SlamOptions local_ba.threaded = false) so the same config
   // and seed give the same run byte for byte.
@@ -87,12 +87,12 @@ struct ExploreConfig {
 };
 
 struct ExploreOverrides {
-  std::optional<std::string> policy;  // --policy
-  std::optional<std::string> agent;   // --agent (external policy's command)
-  std::optional<std::string> pose;    // --pose
+  std::optional<std::string> policy;   // --policy
+  std::optional<std::string> agent;    // --agent (external policy's command)
+  std::optional<std::string> pose;     // --pose
   std::optional<std::string> actions;  // --actions
-  std::optional<int> steps;           // --steps
-  std::optional<uint64_t> seed;       // --seed: run seed and scene seed alike
+  std::optional<int> steps;            // --steps
+  std::optional<uint64_t> seed;        // --seed: run seed and scene seed alike
 };
 
 // Parses CONFIG.yaml (+ overrides); InputError "file:line: key: problem".

@@ -28,8 +28,8 @@ struct BodyPose {
 SE3d CameraPoseOf(const BodyPose& T_world_body, double camera_z);
 
 struct MotionResult {
-  BodyPose pose;          // where the robot ended
-  bool collided = false;  // the motion was stopped at contact
+  BodyPose pose;            // where the robot ended
+  bool collided = false;    // the motion was stopped at contact
   double distance_m = 0.0;  // travelled (path length)
   double duration_s = 0.0;  // simulated time the action took
 };
@@ -44,7 +44,8 @@ class RobotMotion {
   // Distance to contact is resolved to this (m).
   static constexpr double kContactTolerance = 0.002;
 
-  RobotMotion(const CollisionChecker& checker, const RobotOptions& options, double floor_z, uint64_t noise_seed);
+  RobotMotion(const CollisionChecker& checker, const RobotOptions& options, double floor_z,
+              uint64_t noise_seed);
 
   // The body fits at xy (no sphere within its radius of the mesh).
   bool Clear(const Eigen::Vector2d& xy) const;
@@ -65,10 +66,10 @@ class RobotMotion {
 };
 
 struct ExploreRunOptions {
-  std::string out_dir;    // the run folder
-  bool record = false;    // also write RUN/sequence, a TUM-layout dataset of the run
-  bool progress = true;   // a progress line on stderr
-  bool force = false;     // write into a non-empty folder that is not an explore run
+  std::string out_dir;   // the run folder
+  bool record = false;   // also write RUN/sequence, a TUM-layout dataset of the run
+  bool progress = true;  // a progress line on stderr
+  bool force = false;    // write into a non-empty folder that is not an explore run
 
   bool IsValid(std::string* why) const;
 };
@@ -80,15 +81,15 @@ struct ExploreSummary {
   double sim_time_s = 0.0;     // simulated seconds
   double explorable_m2 = 0.0;  // GT explorable area
   double coverage_m2 = 0.0;
-  double coverage = 0.0;       // fraction of the explorable area
-  int steps_to_50 = -1;        // first step with coverage >= 0.5; -1 = never
+  double coverage = 0.0;  // fraction of the explorable area
+  int steps_to_50 = -1;   // first step with coverage >= 0.5; -1 = never
   int steps_to_90 = -1;
   int collisions = 0;
   double path_length_m = 0.0;
-  double ate_rmse_m = 0.0;         // SLAM online poses, SE3-aligned (0 with the oracle)
-  double ate_final_rmse_m = 0.0;   // SLAM trajectory after Finish, SE3-aligned
-  int tracked_steps = 0;           // steps the SLAM gave a pose for
-  double grid_iou = 0.0;           // the policy's final grid against the GT grid (mean of free and occupied)
+  double ate_rmse_m = 0.0;        // SLAM online poses, SE3-aligned (0 with the oracle)
+  double ate_final_rmse_m = 0.0;  // SLAM trajectory after Finish, SE3-aligned
+  int tracked_steps = 0;          // steps the SLAM gave a pose for
+  double grid_iou = 0.0;          // the policy's final grid against the GT grid (mean of free and occupied)
   // Wall time (timing.json, never metrics.json: it differs run to run).
   double wall_s = 0.0;       // the whole run: scene, GT grid, loop, outputs
   double loop_s = 0.0;       // the steps only

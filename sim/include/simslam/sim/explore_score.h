@@ -46,7 +46,8 @@ struct ExplorableArea {
 
 // Explorable = the cells the robot's body sweeps when its centre visits every
 // reachable cell: what it can drive over, which is what a navmesh holds.
-ExplorableArea FindExplorableArea(const OccupancyGrid& grid, const Eigen::Vector2d& start_xy, double robot_radius);
+ExplorableArea FindExplorableArea(const OccupancyGrid& grid, const Eigen::Vector2d& start_xy,
+                                  double robot_radius);
 
 // Coverage on the GT side: each step's exact range at the true pose is cast
 // into the GT grid. A ray frees (sees) the cells it crosses within the
