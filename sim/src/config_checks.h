@@ -1,6 +1,7 @@
-// Checked reads of config values shared by the generate and explore config
-// parsers: finite numbers, and an options struct's IsValid message mapped
-// back onto the key it names so the error carries that key's line.
+// Config helpers shared by the generate and explore parsers: IsValid's
+// failure helper, checked reads of finite numbers, and an options struct's
+// IsValid message mapped back onto the key it names, so the error carries
+// that key's line.
 #pragma once
 
 #include <cmath>
@@ -9,6 +10,12 @@
 #include "simslam/core/config.h"
 
 namespace simslam::config_checks {
+
+// For IsValid implementations: sets *why (when given) and returns false.
+inline bool Fail(std::string* why, const std::string& message) {
+  if (why) *why = message;
+  return false;
+}
 
 inline double Number(const ConfigNode& node, const std::string& key, double fallback) {
   const double value = node.Get<double>(key, fallback);

@@ -15,17 +15,13 @@
 namespace simslam {
 namespace {
 
+using config_checks::Fail;
 using config_checks::Number;
 using config_checks::Validate;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kMaxImageSide = 4096;
 constexpr int kMaxSteps = 10000000;
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why) *why = message;
-  return false;
-}
 
 // Explore cameras are level pinholes: a size and a field of view.
 CameraModel ParseCamera(const ConfigNode& node) {

@@ -18,17 +18,13 @@
 namespace simslam {
 namespace {
 
+using config_checks::Fail;
 using config_checks::Number;
 using config_checks::Validate;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kMaxSets = 100000;
 constexpr int kMaxImageSide = 16384;
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why) *why = message;
-  return false;
-}
 
 double Positive(const ConfigNode& node, const std::string& key, double fallback) {
   const double value = Number(node, key, fallback);
