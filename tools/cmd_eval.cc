@@ -227,11 +227,14 @@ void RunView(ViewArgs& args) {
   std::vector<Eigen::Vector3f> map = ReadPointCloud(args.map);
   for (Eigen::Vector3f& p : map) p = (alignment.S_gt_est * p.cast<double>()).cast<float>();
   if (maomaps) {
-    // Their procedure voxelises a GT cloud: a mesh is sampled at 1 cm first.
+    // Their procedure voxelises a GT cloud: a mesh is sampled first, as
+    // `eval run` samples one (its spacing and seed).
+    const RunEvalOptions sampling;
     const bool ply = std::filesystem::path(args.gt_surface).extension() == ".ply";
     const PlyData surface = ply ? ReadPly(args.gt_surface) : PlyData{};
     const std::vector<Eigen::Vector3f> gt_cloud =
-        surface.faces.empty() ? ReadPointCloud(args.gt_surface) : SampleMeshSurface(surface, 0.01, 1);
+        surface.faces.empty() ? ReadPointCloud(args.gt_surface)
+                              : SampleMeshSurface(surface, sampling.gt_sample_spacing_m, sampling.seed);
     const MaoMapsResult r = EvaluateMaoMapsMetric(gt_cloud, map, T_est, T_true, camera);
     PrintMaoMaps(r);
     WriteJson(args.json, MaoMapsResultToJson(r, MaoMapsOptions{}));
