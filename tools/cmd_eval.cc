@@ -424,7 +424,7 @@ void RegisterEvalCommand(CLI::App& app) {
       ->required();
   r->add_option("RUN_DIR", run->run, "SLAM output folder (trajectory.txt, map.ply, depth/, run.json)")
       ->required();
-  r->add_option("--out", run->out, "report folder (created after the metrics succeed)")->required();
+  r->add_option("--out,-o", run->out, "report folder (created after the metrics succeed)")->required();
   r->add_option("--align", run->align, "none|origin|se3|sim3, applied to trajectory and map")
       ->capture_default_str();
   r->add_option("--max-diff", run->options.trajectory.association.max_diff_s,
