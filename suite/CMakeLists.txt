@@ -1,0 +1,1 @@
+simslam_module(suite simslam_core yaml-cpp nlohmann_json::nlohmann_json)
