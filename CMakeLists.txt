@@ -64,6 +64,7 @@ add_subdirectory(slam)
 add_subdirectory(explore)
 add_subdirectory(eval)
 add_subdirectory(sim)
+add_subdirectory(suite)
 add_subdirectory(tools)
 include(cmake/CheckWalls.cmake)
 
