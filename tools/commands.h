@@ -13,5 +13,6 @@ void RegisterRenderCommand(CLI::App& app);
 void RegisterSlamCommand(CLI::App& app);
 void RegisterDepthCommand(CLI::App& app);
 void RegisterExploreCommand(CLI::App& app);
+void RegisterSuiteCommand(CLI::App& app);
 
 }  // namespace simslam::cli
