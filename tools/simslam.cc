@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   simslam::cli::RegisterSlamCommand(app);
   simslam::cli::RegisterDepthCommand(app);
   simslam::cli::RegisterExploreCommand(app);
+  simslam::cli::RegisterSuiteCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
