@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -59,6 +61,14 @@ constexpr double kSegmentJoinInformation = 1e-6;
 // Odometry and loop edge information: 1 cm and 0.5 deg standard deviations.
 constexpr double kEdgeSigmaM = 0.01;
 constexpr double kEdgeSigmaRad = 0.5 * kRadPerDeg;
+
+// Why a frame was not tracked (SlamSummary::lost_reason): an image whose
+// mean grey level is below this (of 255) is too dark, and a frame whose
+// valid depth covers less than half the image, all of it within this factor
+// of the closest depth of the run, faces a surface too close for the sensor.
+constexpr double kDarkMeanGrey = 12.0;
+constexpr double kNearMinimumFactor = 1.5;
+constexpr int kStatsStride = 4;  // pixels sampled in each direction for the statistics
 
 double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -137,6 +147,10 @@ struct SlamSystem::Impl {
 
     TrackResult result;
     result.features = f.size();
+    const int f_with_depth = f.WithDepth();
+    for (float z : f.depth) {
+      if (z > 0.0f) closest_depth = std::min(closest_depth, static_cast<double>(z));
+    }
     std::unique_lock lock(mutex);
     if (state == TrackingState::kNotInitialized) {
       if (f.WithDepth() >= kMinInitialPoints) {
@@ -207,11 +221,43 @@ struct SlamSystem::Impl {
       result.state = state;
     }
     lock.unlock();
+    if (!result.T_world_camera) ++lost_reasons[LostReason(rgb, depth, result.features, f_with_depth)];
     const Clock::time_point t2 = Clock::now();
     times.features.push_back(Ms(t0, t1));
     times.tracking.push_back(Ms(t1, t2));
     if (!o.local_ba.threaded) ProcessPending();
     return result;
+  }
+
+  // Why a frame with `features` keypoints, `with_depth` of them with depth,
+  // was not tracked (the reasons of SlamSummary::lost_reason).
+  std::string LostReason(const ImageRgb8& rgb, const ImageF32& depth, int features, int with_depth) {
+    double grey_sum = 0.0;
+    std::vector<float> valid;
+    int samples = 0;
+    for (int v = 0; v < rgb.height; v += kStatsStride) {
+      for (int u = 0; u < rgb.width; u += kStatsStride) {
+        const size_t i = static_cast<size_t>(v) * rgb.width + u;
+        grey_sum += (rgb.data[3 * i] + rgb.data[3 * i + 1] + rgb.data[3 * i + 2]) / 3.0;
+        ++samples;
+        if (depth.data[i] > 0.0f && std::isfinite(depth.data[i])) valid.push_back(depth.data[i]);
+      }
+    }
+    if (grey_sum < kDarkMeanGrey * samples) return "image too dark";
+    if (features < o.tracking.min_inliers) return "no features";
+    if (with_depth < kMinInitialPoints) {
+      if (valid.empty()) return "no valid depth";
+      std::nth_element(valid.begin(), valid.begin() + valid.size() / 2, valid.end());
+      const double median = valid[valid.size() / 2];
+      const double closest =
+          std::min(closest_depth, static_cast<double>(*std::min_element(valid.begin(), valid.end())));
+      const bool holes = 2 * valid.size() < static_cast<size_t>(samples);
+      if (median < o.tracking.min_depth || (holes && median <= kNearMinimumFactor * closest)) {
+        return "depth out of range for the sensor's minimum";
+      }
+      return "no valid depth";
+    }
+    return "too few feature matches";
   }
 
   double DepthSigma(double z) const {
@@ -904,7 +950,53 @@ struct SlamSystem::Impl {
     s.times.optimization = mapping_times.optimization;
     s.times.live_grid = mapping_times.live_grid;
     for (const auto& k : keyframes) final_poses[k->id] = k->T_world_camera;
+    if (2 * s.tracked_frames < s.frames) {
+      // The most common reason; ties go to the first in this order.
+      int best = 0;
+      for (const char* reason : {"image too dark", "no features", "no valid depth",
+                                 "depth out of range for the sensor's minimum", "too few feature matches"}) {
+        const auto it = lost_reasons.find(reason);
+        if (it != lost_reasons.end() && it->second > best) {
+          best = it->second;
+          s.lost_reason = reason;
+        }
+      }
+    }
     return s;
+  }
+
+  std::vector<SlamKeyframeFeatures> KeyframeFeatures() {
+    std::lock_guard lock(mutex);
+    std::vector<SlamKeyframeFeatures> out;
+    out.reserve(keyframes.size());
+    for (const auto& k : keyframes) {
+      SlamKeyframeFeatures kf;
+      kf.id = k->id;
+      kf.t_ns = k->t_ns;
+      kf.segment = k->segment;
+      kf.T_world_camera = k->T_world_camera;
+      const Features& f = k->features;
+      const SE3d T_camera_world = k->T_world_camera.Inverse();
+      kf.descriptors = f.descriptors.clone();
+      kf.normalized = f.normalized;
+      for (int i = 0; i < f.size(); ++i) {
+        kf.pixels.emplace_back(f.keypoints[i].pt.x, f.keypoints[i].pt.y);
+        kf.octaves.push_back(f.keypoints[i].octave);
+        const int pid = k->point_of_keypoint[i];
+        if (pid >= 0 && !points[pid].bad) {
+          kf.p_camera.push_back(T_camera_world * points[pid].p_world);
+          kf.has_point.push_back(1);
+        } else if (f.depth[i] > 0.0f) {
+          kf.p_camera.push_back(f.depth[i] * f.normalized[i].homogeneous());
+          kf.has_point.push_back(1);
+        } else {
+          kf.p_camera.push_back(Eigen::Vector3d::Zero());
+          kf.has_point.push_back(0);
+        }
+      }
+      out.push_back(std::move(kf));
+    }
+    return out;
   }
 
   CameraModel camera;
@@ -936,7 +1028,9 @@ struct SlamSystem::Impl {
   int relocalizations = 0;
   int frames_seen = 0;
   int64_t last_t_ns = 0;
-  SlamStageTimes times;  // features and tracking
+  SlamStageTimes times;                                            // features and tracking
+  double closest_depth = std::numeric_limits<double>::infinity();  // of any keypoint so far, m
+  std::map<std::string, int> lost_reasons;                         // untracked frames by reason
 
   // Place recognition (mapping thread adds, tracking queries).
   std::mutex place_mutex;
@@ -975,6 +1069,8 @@ PlyData SlamSystem::BuildMap() const { return impl_->dense.BuildCloud(impl_->fin
 OccupancyGrid SlamSystem::BuildGrid(double floor_z) const {
   return impl_->dense.BuildGrid(impl_->final_poses, floor_z);
 }
+
+std::vector<SlamKeyframeFeatures> SlamSystem::KeyframeFeatures() const { return impl_->KeyframeFeatures(); }
 
 std::shared_ptr<const OccupancyGrid> SlamSystem::LiveGrid() const { return impl_->dense.LiveGrid(); }
 

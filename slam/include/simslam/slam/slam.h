@@ -6,8 +6,10 @@
 // segments when tracking is lost, and a dense map (docs/slam.md).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,7 +63,34 @@ struct SlamSummary {
   int loops_detected = 0;  // candidates that passed geometric verification
   int loops_accepted = 0;  // and fit the pose graph
   int map_points = 0;
+  // Empty when at least half the frames were tracked; else why the frames
+  // that were not tracked failed, the most common of: "no features", "no
+  // valid depth", "depth out of range for the sensor's minimum" (features
+  // and a little depth, all of it near the closest depth seen in the run,
+  // with holes elsewhere: a surface too close for the sensor), "image too
+  // dark", or "too few feature matches" (features and depth, but tracking
+  // and relocalisation found no pose).
+  std::string lost_reason;
   SlamStageTimes times;
+};
+
+// One keyframe's ORB features after Finish, for inter-session place
+// recognition and geometric verification (PlaceDatabase takes
+// `descriptors`; PnP takes `p_camera` and `normalized`).
+struct SlamKeyframeFeatures {
+  int id = 0;  // SlamKeyframe::id
+  int64_t t_ns = 0;
+  int segment = 0;
+  SE3d T_world_camera;                      // the final pose
+  std::vector<Eigen::Vector2d> pixels;      // keypoint positions at pyramid level 0, px
+  std::vector<int> octaves;                 // pyramid level of each keypoint
+  std::vector<Eigen::Vector2d> normalized;  // undistorted x/z, y/z of each keypoint
+  cv::Mat descriptors;                      // CV_8U, one 32-byte ORB row per keypoint (a copy)
+  // Each keypoint's 3D point in this keyframe's camera frame: its map point
+  // (after bundle adjustment and loop closure) where it has one, else its
+  // measured depth back-projected; has_point[i] = 0 where it has neither.
+  std::vector<Eigen::Vector3d> p_camera;
+  std::vector<uint8_t> has_point;
 };
 
 class SlamSystem {
@@ -85,6 +114,8 @@ class SlamSystem {
   // the camera height was given, else at `floor_z`).
   PlyData BuildMap() const;
   OccupancyGrid BuildGrid(double floor_z) const;
+  // After Finish: every keyframe's features, in id order (read-only copies).
+  std::vector<SlamKeyframeFeatures> KeyframeFeatures() const;
   // The occupancy grid of the map so far, for a policy that reads it every
   // step: after each keyframe's mapping (local BA, loop closure) the new
   // keyframe is ray cast into a log-odds grid and every keyframe whose pose
