@@ -1,6 +1,7 @@
 // The simslam command line: one binary, one subcommand per pipeline stage.
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include "commands.h"
 #include "simslam/core/error.h"
@@ -26,6 +27,12 @@ int main(int argc, char** argv) {
   } catch (const simslam::InputError& e) {
     std::fprintf(stderr, "simslam: %s\n", e.what());
     return simslam::kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    // Sizes are range-checked (docs/configs.md); what is left is the machine's memory.
+    std::fprintf(stderr,
+                 "simslam: out of memory: the camera size, frame count, scene or map resolution need more "
+                 "memory than this machine has; lower them or use a larger machine\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "simslam: error: %s\n", e.what());
     return 1;
