@@ -37,29 +37,18 @@ std::vector<std::pair<int, std::vector<std::string>>> DataLines(const std::strin
   return lines;
 }
 
-int64_t ParseStamp(const std::string& text, const std::string& path, int line) {
-  size_t used = 0;
-  double seconds = 0.0;
-  try {
-    seconds = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !std::isfinite(seconds)) {
-    throw InputError(path + ":" + std::to_string(line) + ": '" + text + "' is not a timestamp in seconds");
-  }
-  return SecondsToNs(seconds);
-}
+std::string Where(const std::string& path, int line) { return path + ":" + std::to_string(line); }
 
 std::vector<StampedFile> ReadFileList(const fs::path& seq, const std::string& name) {
   const std::string path = (seq / name).string();
   std::vector<StampedFile> files;
+  StampReader stamps;
   for (const auto& [line, parts] : DataLines(path)) {
     if (parts.size() != 2) {
       throw InputError(path + ":" + std::to_string(line) + ": expected 'timestamp filename', got " +
                        std::to_string(parts.size()) + " fields");
     }
-    files.push_back({ParseStamp(parts[0], path, line), (seq / parts[1]).string()});
+    files.push_back({stamps.Read(parts[0], Where(path, line)), (seq / parts[1]).string()});
   }
   return files;
 }
@@ -112,14 +101,16 @@ std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir,
   std::error_code ec;
   if (fs::is_regular_file(seq / associations_name, ec)) {
     const std::string path = (seq / associations_name).string();
+    StampReader stamps;
     for (const auto& [line, parts] : DataLines(path)) {
       if (parts.size() != 4) {
         throw InputError(path + ":" + std::to_string(line) +
                          ": expected 't_rgb rgb_file t_depth depth_file', got " +
                          std::to_string(parts.size()) + " fields");
       }
-      frames.push_back({ParseStamp(parts[0], path, line), (seq / parts[1]).string(),
-                        ParseStamp(parts[2], path, line), (seq / parts[3]).string()});
+      const int64_t t_rgb_ns = stamps.Read(parts[0], Where(path, line));
+      const int64_t t_depth_ns = stamps.Read(parts[2], Where(path, line));
+      frames.push_back({t_rgb_ns, (seq / parts[1]).string(), t_depth_ns, (seq / parts[3]).string()});
     }
     return frames;
   }

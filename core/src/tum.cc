@@ -86,22 +86,6 @@ std::optional<int64_t> ParseDecimalNs(std::string_view text) {
   return negative ? -value : value;
 }
 
-// "%.6f" of the exact nanosecond value, with 9 decimals when microseconds
-// would lose part of it; formatted from the integer so nothing is rounded.
-std::string FormatSeconds(int64_t t_ns) {
-  const uint64_t magnitude = t_ns < 0 ? 0 - static_cast<uint64_t>(t_ns) : static_cast<uint64_t>(t_ns);
-  const auto whole = static_cast<unsigned long long>(magnitude / kNsPerSecond);
-  const auto fraction = static_cast<unsigned long long>(magnitude % kNsPerSecond);
-  const char* sign = t_ns < 0 ? "-" : "";
-  char buffer[48];
-  if (fraction % 1000 == 0) {
-    std::snprintf(buffer, sizeof(buffer), "%s%llu.%06llu", sign, whole, fraction / 1000);
-  } else {
-    std::snprintf(buffer, sizeof(buffer), "%s%llu.%09llu", sign, whole, fraction);
-  }
-  return buffer;
-}
-
 std::optional<double> ParseDouble(std::string_view text) {
   // from_chars rejects a leading '+', which hand-edited files do contain.
   if (!text.empty() && text[0] == '+') text.remove_prefix(1);
@@ -124,24 +108,33 @@ std::vector<std::string_view> SplitFields(std::string_view line) {
   return fields;
 }
 
-StampedPose ParseLine(const std::string& where, const std::vector<std::string_view>& fields) {
+bool IsPlainInteger(std::string_view text) {
+  return !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+std::string Quoted(std::string_view text) {
+  // A fuzzed or binary file can hold a megabyte "stamp"; the message stays one short line.
+  constexpr size_t kMaxShown = 40;
+  std::string shown(text.substr(0, kMaxShown));
+  for (char& c : shown) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  }
+  return "'" + shown + (text.size() > kMaxShown ? "...'" : "'");
+}
+
+StampedPose ParseLine(const std::string& where, const std::vector<std::string_view>& fields,
+                      StampReader* stamps) {
   if (fields.size() != kValuesPerLine) {
     throw InputError(where + ": expected 8 values (timestamp tx ty tz qx qy qz qw), got " +
                      std::to_string(fields.size()));
   }
   StampedPose pose;
-  const std::optional<int64_t> t_ns = ParseDecimalNs(fields[0]);
-  if (!t_ns) {
-    throw InputError(where + ": timestamp '" + std::string(fields[0]) +
-                     "' is not a finite number of seconds in the int64 nanosecond range");
-  }
-  pose.t_ns = *t_ns;
+  pose.t_ns = stamps->Read(fields[0], where);
   std::array<double, kValuesPerLine> v{};
   for (int k = 1; k < kValuesPerLine; ++k) {
     const std::optional<double> value = ParseDouble(fields[k]);
     if (!value || !std::isfinite(*value)) {
-      throw InputError(where + ": " + kFieldNames[k] + " '" + std::string(fields[k]) +
-                       "' is not a finite number");
+      throw InputError(where + ": " + kFieldNames[k] + " " + Quoted(fields[k]) + " is not a finite number");
     }
     v[k] = *value;
   }
@@ -152,6 +145,49 @@ StampedPose ParseLine(const std::string& where, const std::vector<std::string_vi
 }
 
 }  // namespace
+
+int64_t StampReader::Read(std::string_view text, const std::string& where) {
+  if (!unit_) {
+    unit_ = StampUnit::kSeconds;
+    if (IsPlainInteger(text)) {
+      const std::optional<int64_t> as_seconds = ParseDecimalNs(text);
+      if (!as_seconds) unit_ = StampUnit::kNanoseconds;
+    }
+  }
+  if (*unit_ == StampUnit::kNanoseconds) {
+    int64_t t_ns = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), t_ns);
+    if (!IsPlainInteger(text) || ec != std::errc() || end != text.data() + text.size()) {
+      throw InputError(
+          where + ": timestamp " + Quoted(text) +
+          " is not an integer number of nanoseconds below 9223372036854775808, the unit "
+          "this file's first stamp set (a stamp too large for seconds); write one unit per file");
+    }
+    return t_ns;
+  }
+  const std::optional<int64_t> t_ns = ParseDecimalNs(text);
+  if (!t_ns) {
+    throw InputError(where + ": timestamp " + Quoted(text) +
+                     " is not a number of seconds in [-9223372036, 9223372036] (int64 nanoseconds, year "
+                     "2262); nanosecond stamps (ROS, EuRoC) are read when the file's first stamp is "
+                     "a plain integer");
+  }
+  return *t_ns;
+}
+
+std::string FormatStamp(int64_t t_ns) {
+  const uint64_t magnitude = t_ns < 0 ? 0 - static_cast<uint64_t>(t_ns) : static_cast<uint64_t>(t_ns);
+  const auto whole = static_cast<unsigned long long>(magnitude / kNsPerSecond);
+  const auto fraction = static_cast<unsigned long long>(magnitude % kNsPerSecond);
+  const char* sign = t_ns < 0 ? "-" : "";
+  char buffer[48];
+  if (fraction % 1000 == 0) {
+    std::snprintf(buffer, sizeof(buffer), "%s%llu.%06llu", sign, whole, fraction / 1000);
+  } else {
+    std::snprintf(buffer, sizeof(buffer), "%s%llu.%09llu", sign, whole, fraction);
+  }
+  return buffer;
+}
 
 int64_t SecondsToNs(double seconds) {
   SIMSLAM_CHECK(std::isfinite(seconds));
@@ -172,9 +208,10 @@ double NsToSeconds(int64_t t_ns) {
   return static_cast<double>(t_ns / kNsPerSecond) + static_cast<double>(t_ns % kNsPerSecond) / 1e9;
 }
 
-std::vector<StampedPose> ReadTumTrajectory(const std::string& path) {
+std::vector<StampedPose> ReadTumTrajectory(const std::string& path, StampUnit* unit) {
   const std::string bytes = ReadFileBytes(path);
   std::vector<StampedPose> poses;
+  StampReader stamps;
   const std::string_view text(bytes);
   size_t line_start = 0;
   for (int line_number = 1; line_start < text.size(); ++line_number) {
@@ -185,8 +222,9 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path) {
     if (const size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     const std::vector<std::string_view> fields = SplitFields(line);
     if (fields.empty()) continue;
-    poses.push_back(ParseLine(path + ":" + std::to_string(line_number), fields));
+    poses.push_back(ParseLine(path + ":" + std::to_string(line_number), fields, &stamps));
   }
+  if (unit) *unit = stamps.unit();
   return poses;
 }
 
@@ -206,7 +244,7 @@ void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>&
     const Eigen::Quaterniond& q = pose.T_world_camera.quaternion();
     std::snprintf(buffer, sizeof(buffer), " %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", t.x(), t.y(), t.z(), q.x(),
                   q.y(), q.z(), q.w());
-    out += FormatSeconds(pose.t_ns);
+    out += FormatStamp(pose.t_ns);
     out += buffer;
   }
   WriteFileAtomic(path, out);

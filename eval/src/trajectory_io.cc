@@ -18,8 +18,6 @@ namespace {
 constexpr double kRotationTolerance = 1e-3;
 // Quaternions shorter than this carry no rotation.
 constexpr double kMinQuaternionNorm = 1e-9;
-// Whole seconds whose nanoseconds still fit in int64 (year 2262).
-constexpr int64_t kMaxWholeSeconds = 9'223'372'035;
 
 struct DataLine {
   int number = 0;  // 1-based line number in the file
@@ -77,33 +75,20 @@ bool IsInteger(std::string_view token) {
          std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-// Seconds as written ("1305031102.175304") to nanoseconds without the
-// rounding of a double, which at epoch-sized stamps is ~0.1 us.
-int64_t ParseSecondsToNs(std::string_view token, const std::string& path, int line) {
-  const size_t dot = token.find('.');
-  const std::string_view whole = token.substr(0, dot);
-  const std::string_view frac = dot == std::string_view::npos ? std::string_view() : token.substr(dot + 1);
-  int64_t seconds = 0;
-  if (IsInteger(whole) && whole.size() <= 10 && (frac.empty() || IsInteger(frac)) &&
-      std::from_chars(whole.data(), whole.data() + whole.size(), seconds).ec == std::errc() &&
-      seconds < kMaxWholeSeconds) {
-    int64_t ns = seconds * 1'000'000'000;
-    int64_t scale = 100'000'000;
-    for (size_t i = 0; i < frac.size() && i < 9; ++i, scale /= 10) ns += (frac[i] - '0') * scale;
-    if (frac.size() > 9 && frac[9] >= '5') ++ns;
-    return ns;
-  }
-  return SecondsToNs(ParseValue(token, path, line));
-}
-
+// EuRoC stamps are 19-digit integers: read from the digits (a double keeps
+// only ~256 ns of them); other spellings ("1.4e18") through a double.
 int64_t ParseNanoseconds(std::string_view token, const std::string& path, int line) {
-  if (IsInteger(token) && token.size() <= 18) {
+  if (IsInteger(token)) {
     int64_t ns = 0;
-    std::from_chars(token.data(), token.data() + token.size(), ns);
-    return ns;
+    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), ns);
+    if (ec == std::errc() && end == token.data() + token.size()) return ns;
   }
   const double value = ParseValue(token, path, line);
-  if (std::abs(value) > 9.2e18) throw InputError(Where(path, line) + "timestamp out of range");
+  // 9.2e18 < 2^63: llround of anything inside is defined.
+  if (std::abs(value) > 9.2e18) {
+    throw InputError(Where(path, line) + "timestamp '" + std::string(token) +
+                     "' is outside int64 nanoseconds (|t| <= 9.2e18 ns)");
+  }
   return static_cast<int64_t>(std::llround(value));
 }
 
@@ -123,12 +108,12 @@ void ExpectColumns(const DataLine& data, size_t at_least, const char* layout, co
   }
 }
 
-StampedPose ParseTumLine(const DataLine& data, const std::string& path) {
+StampedPose ParseTumLine(const DataLine& data, const std::string& path, StampReader* stamps) {
   ExpectColumns(data, 8, "timestamp tx ty tz qx qy qz qw", path, true);
   double v[8];
   for (int i = 1; i < 8; ++i) v[i] = ParseValue(data.tokens[i], path, data.number);
   StampedPose pose;
-  pose.t_ns = ParseSecondsToNs(data.tokens[0], path, data.number);
+  pose.t_ns = stamps->Read(data.tokens[0], path + ":" + std::to_string(data.number));
   pose.T_world_camera =
       SE3d(CheckedQuaternion(v[7], v[4], v[5], v[6], path, data.number), Eigen::Vector3d(v[1], v[2], v[3]));
   return pose;
@@ -185,10 +170,11 @@ std::vector<int64_t> ReadTimes(const std::string& path) {
   const std::string text = ReadFileBytes(path);
   bool has_commas = false;
   std::vector<int64_t> times;
+  StampReader stamps;
   for (const DataLine& data : SplitLines(text, &has_commas)) {
     if (data.tokens.size() != 1)
       throw InputError(Where(path, data.number) + "expected one time in seconds per line");
-    times.push_back(ParseSecondsToNs(data.tokens[0], path, data.number));
+    times.push_back(stamps.Read(data.tokens[0], path + ":" + std::to_string(data.number)));
   }
   return times;
 }
@@ -234,9 +220,15 @@ TrajectoryFile ReadTrajectory(const std::string& path, const TrajectoryReadOptio
   if (lines.empty()) throw InputError(path + ": no poses in file");
   file.poses.reserve(lines.size());
   switch (file.format) {
-    case TrajectoryFormat::kTum:
-      for (const DataLine& data : lines) file.poses.push_back(ParseTumLine(data, path));
+    case TrajectoryFormat::kTum: {
+      StampReader stamps;
+      for (const DataLine& data : lines) file.poses.push_back(ParseTumLine(data, path, &stamps));
+      if (stamps.unit() == StampUnit::kNanoseconds) {
+        file.warnings.push_back(path +
+                                ": timestamps are integer nanoseconds (ROS/EuRoC style), read as such");
+      }
       break;
+    }
     case TrajectoryFormat::kEuroc:
       for (const DataLine& data : lines) file.poses.push_back(ParseEurocLine(data, path));
       break;

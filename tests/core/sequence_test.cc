@@ -47,9 +47,26 @@ TEST_F(SequenceTest, MissingListsAndBadLinesAreOneLineErrors) {
   EXPECT_NE(test::InputErrorMessage([&] { ReadSequenceFrames(dir_.string()); }).find("associations.txt:1:"),
             std::string::npos);
   Write("associations.txt", "one rgb/a.png 1.0 depth/a.png\n");
-  EXPECT_NE(
-      test::InputErrorMessage([&] { ReadSequenceFrames(dir_.string()); }).find("'one' is not a timestamp"),
-      std::string::npos);
+  EXPECT_NE(test::InputErrorMessage([&] {
+              ReadSequenceFrames(dir_.string());
+            }).find("timestamp 'one' is not a number of seconds"),
+            std::string::npos);
+}
+
+// Regression (issue 16): rgb.txt / depth.txt in ROS nanoseconds aborted `slam`
+// in an internal check; they are read exactly and associated as seconds would be.
+TEST_F(SequenceTest, NanosecondListsAreReadAndAssociated) {
+  Write("rgb.txt", "1403636579763555584 rgb/0.png\n1403636579813555456 rgb/1.png\n");
+  Write("depth.txt", "1403636579768555584 depth/0.png\n1403636579818555456 depth/1.png\n");
+  const std::vector<SequenceFrame> frames = ReadSequenceFrames(dir_.string());
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[1].t_rgb_ns, 1403636579813555456);
+  EXPECT_EQ(frames[1].t_depth_ns, 1403636579818555456);
+  Write("associations.txt", "1403636579763555584 rgb/0.png 9300000000.25 depth/0.png\n");
+  EXPECT_NE(test::InputErrorMessage([&] {
+              ReadSequenceFrames(dir_.string());
+            }).find("associations.txt:1: timestamp '9300000000.25' is not an integer number of nanoseconds"),
+            std::string::npos);
 }
 
 TEST_F(SequenceTest, FindsTheSequencesOfPairsAndSetsOfPairs) {

@@ -142,6 +142,51 @@ TEST_F(TumTest, BadLinesNameFileAndLine) {
             path + ":2: zero quaternion (qx qy qz qw all ~0)");
 }
 
+// Regression (issue 16): ROS/EuRoC nanosecond stamps and any stamp >= 9.22e9 s
+// aborted `slam` and `eval traj` in an internal check (exit 134).
+TEST_F(TumTest, NanosecondIntegerStampsAreReadExactly) {
+  const std::string path = Write("ns.txt",
+                                 "1403636579763555584 1 2 3 0 0 0 1\n"
+                                 "1403636579813555456 1 2 3 0 0 0 1\n");
+  StampUnit unit = StampUnit::kSeconds;
+  const std::vector<StampedPose> poses = ReadTumTrajectory(path, &unit);
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_EQ(unit, StampUnit::kNanoseconds);
+  EXPECT_EQ(poses[0].t_ns, 1403636579763555584);  // every digit: no double on the way
+  EXPECT_EQ(poses[1].t_ns, 1403636579813555456);
+
+  const std::string seconds = Write("s.txt", "1305031102.175304 0 0 0 0 0 0 1\n17 0 0 0 0 0 0 1\n");
+  ReadTumTrajectory(seconds, &unit);
+  EXPECT_EQ(unit, StampUnit::kSeconds);
+}
+
+TEST_F(TumTest, StampsBeyondInt64NanosecondsAreOneLineErrors) {
+  // Decimal seconds past 2262 (9223372036 s): not nanoseconds, since not an integer.
+  std::string path = Write("far.txt", "9300000000.5 0 0 0 0 0 0 1\n");
+  std::string message = InputErrorMessage([&] { ReadTumTrajectory(path); });
+  EXPECT_THAT(message, HasSubstr(path + ":1: timestamp '9300000000.5' is not a number of seconds in"));
+  EXPECT_THAT(message, HasSubstr("nanosecond stamps (ROS, EuRoC)"));
+  EXPECT_EQ(message.find('\n'), std::string::npos);
+  // A file in nanoseconds whose later stamp is in seconds, or past int64.
+  path = Write("mixed.txt", "1403636579763555584 0 0 0 0 0 0 1\n1403636579.81 0 0 0 0 0 0 1\n");
+  EXPECT_THAT(InputErrorMessage([&] { ReadTumTrajectory(path); }),
+              HasSubstr(path + ":2: timestamp '1403636579.81' is not an integer number of nanoseconds"));
+  path = Write("overflow.txt", "1403636579763555584 0 0 0 0 0 0 1\n99999999999999999999 0 0 0 0 0 0 1\n");
+  EXPECT_THAT(InputErrorMessage([&] { ReadTumTrajectory(path); }), HasSubstr(path + ":2: timestamp"));
+  // A 50 kB garbage stamp is shown cut, so the message stays one short line.
+  path = Write("long.txt", std::string(50000, '7') + "x 0 0 0 0 0 0 1\n");
+  message = InputErrorMessage([&] { ReadTumTrajectory(path); });
+  EXPECT_LT(message.size(), 400u);
+}
+
+TEST(FormatStampTest, SixDecimalsUnlessNanosecondsNeedNine) {
+  EXPECT_EQ(FormatStamp(1305031102175304000), "1305031102.175304");
+  EXPECT_EQ(FormatStamp(33333333), "0.033333333");
+  EXPECT_EQ(FormatStamp(0), "0.000000");
+  EXPECT_EQ(FormatStamp(-42000), "-0.000042");
+  EXPECT_EQ(FormatStamp(1403636579763555584), "1403636579.763555584");
+}
+
 TEST_F(TumTest, MissingFileIsInputError) {
   const std::string path = (dir_ / "none.txt").string();
   EXPECT_THAT(InputErrorMessage([&] { ReadTumTrajectory(path); }), HasSubstr(path + ": cannot read"));

@@ -93,6 +93,37 @@ TEST_F(TrajectoryIoTest, EurocGroundTruthColumnsWFirst) {
   EXPECT_NEAR(file.poses[0].T_world_camera.translation().y(), -1.786, kExact);
 }
 
+// Regression (issue 16): a TUM file in ROS nanoseconds, or a stamp >= 9.22e9 s,
+// aborted `eval traj` in an internal check (exit 134).
+TEST_F(TrajectoryIoTest, TumInNanosecondsIsReadExactlyWithANote) {
+  const TrajectoryFile file = ReadTrajectory(
+      Write("ns.txt", "1403636579763555584 0 0 0 0 0 0 1\n1403636579813555457 1 0 0 0 0 0 1\n"));
+  EXPECT_EQ(file.format, TrajectoryFormat::kTum);
+  ASSERT_EQ(file.poses.size(), 2u);
+  EXPECT_EQ(file.poses[1].t_ns, 1403636579813555457);
+  ASSERT_EQ(file.warnings.size(), 1u);
+  EXPECT_NE(file.warnings[0].find("integer nanoseconds"), std::string::npos);
+  EXPECT_NE(
+      ErrorOf("9300000000.5 0 0 0 0 0 0 1\n").find("bad.txt:1: timestamp '9300000000.5' is not a number"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf("1e300 0 0 0 0 0 0 1\n").find("bad.txt:1: timestamp '1e300'"), std::string::npos);
+  EXPECT_NE(ErrorOf("1.0, 0, 0, 0, 1, 0, 0, 0\n9.9e18, 0, 0, 0, 1, 0, 0, 0\n", TrajectoryFormat::kEuroc)
+                .find("bad.txt:2: timestamp '9.9e18' is outside int64 nanoseconds"),
+            std::string::npos);
+  // KITTI times.txt past 2262 in seconds.
+  const std::string kitti = Write("kitti.txt", "1 0 0 1 0 1 0 2 0 0 1 3\n");
+  EXPECT_THROW(ReadTrajectory(kitti, {TrajectoryFormat::kKitti, Write("t.txt", "1e19\n")}), InputError);
+}
+
+TEST_F(TrajectoryIoTest, EurocStampsKeepEveryDigit) {
+  // 1403636579758555393 is odd: a double would round it to ...392 or ...400.
+  const TrajectoryFile file = ReadTrajectory(Write("data.csv",
+                                                   "#timestamp, x, y, z, qw, qx, qy, qz\n"
+                                                   "1403636579758555393,0,0,0,1,0,0,0\n"));
+  ASSERT_EQ(file.poses.size(), 1u);
+  EXPECT_EQ(file.poses[0].t_ns, 1403636579758555393);
+}
+
 TEST_F(TrajectoryIoTest, UnsortedStampsAreSortedWithAWarning) {
   const TrajectoryFile file =
       ReadTrajectory(Write("u.txt", "2 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n3 2 0 0 0 0 0 1\n"));
