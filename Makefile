@@ -6,7 +6,7 @@ CMAKE_FLAGS ?=
 SIMSLAM := $(BUILD)/bin/simslam
 DEMO_OUT ?= demo_out
 
-.PHONY: all deps configure build demo test bench format sanitize clean train-depth
+.PHONY: all deps configure build demo test bench format sanitize clean train-depth fuzz
 
 all: build
 
@@ -48,8 +48,15 @@ sanitize: export ASAN_OPTIONS = fast_unwind_on_malloc=0
 sanitize:
 	@$(MAKE) test BUILD=build-asan BUILD_TYPE=Debug CMAKE_FLAGS="-DSIMSLAM_SANITIZE=ON -DSIMSLAM_BUILD_BENCH=OFF"
 
+# libFuzzer targets of fuzz/ in a clang build (build-fuzz), each run for
+# FUZZ_SECONDS on its seed corpus, FUZZ_JOBS at a time (docs/fuzzing.md).
+FUZZ_SECONDS ?= 60
+FUZZ_JOBS ?= 2
+fuzz: deps
+	@tools/fuzz.sh build-fuzz $(FUZZ_SECONDS) $(FUZZ_JOBS)
+
 format:
 	@git ls-files '*.cc' '*.h' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD) build-asan build-bench $(DEMO_OUT)
+	rm -rf $(BUILD) build-asan build-bench build-fuzz $(DEMO_OUT)
