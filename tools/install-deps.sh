@@ -9,6 +9,7 @@ packages=(
   libembree-dev libosmesa6-dev libgl-dev libopencv-dev libceres-dev
   libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev liboctomap-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev libfuzzer-14-dev  # fuzz/: libFuzzer targets (make fuzz, ctest -L fuzz)
   python3-torch python3-onnx python3-opencv  # tests/cli/depth_cli.sh: the depth training smoke run
 )
 
