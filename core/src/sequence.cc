@@ -7,7 +7,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/core/tum.h"
 
@@ -54,44 +53,6 @@ std::vector<StampedFile> ReadFileList(const fs::path& seq, const std::string& na
 }
 
 }  // namespace
-
-SequenceCalibration ReadSequenceCalibration(const std::string& path) {
-  const ConfigNode root = ConfigNode::LoadFile(path);
-  root.ExpectMap();
-  SequenceCalibration calibration;
-  CameraModel& camera = calibration.camera;
-  camera.width = root.Require<int>("width");
-  camera.height = root.Require<int>("height");
-  camera.fx = root.Require<double>("fx");
-  camera.fy = root.Require<double>("fy");
-  camera.cx = root.Require<double>("cx");
-  camera.cy = root.Require<double>("cy");
-  if (root.Has("distortion")) {
-    const std::string name = root["distortion"].As<std::string>();
-    const std::optional<DistortionModel> model = ParseDistortionModel(name);
-    if (!model) root["distortion"].Fail("unknown model '" + name + "' (none, radtan or equidistant)");
-    camera.distortion = *model;
-  }
-  if (root.Has("coeffs")) camera.coeffs = root["coeffs"].As<std::vector<double>>();
-  std::string why;
-  if (!camera.IsValid(&why)) root.Fail(why);
-  calibration.depth_scale = root.Get<double>("depth_scale", calibration.depth_scale);
-  if (!(calibration.depth_scale > 0.0) || !std::isfinite(calibration.depth_scale))
-    root["depth_scale"].Fail("must be > 0");
-  auto positive = [&](const char* key) -> std::optional<double> {
-    if (!root.Has(key)) return std::nullopt;
-    const double value = root[key].As<double>();
-    if (!(value > 0.0) || !std::isfinite(value)) root[key].Fail("must be > 0");
-    return value;
-  };
-  calibration.max_range_m = positive("max_range");
-  calibration.camera_height_m = positive("camera_height");
-  if (root.Has("floor_z")) {
-    calibration.floor_z_m = root["floor_z"].As<double>();
-    if (!std::isfinite(*calibration.floor_z_m)) root["floor_z"].Fail("must be finite");
-  }
-  return calibration;
-}
 
 std::vector<SequenceFrame> ReadSequenceFrames(const std::string& seq_dir,
                                               const std::string& associations_name,

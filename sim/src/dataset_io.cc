@@ -1,13 +1,13 @@
 // Per-sequence files, markers and folder state (see dataset_io.h).
 #include "dataset_io.h"
 
-#include <charconv>
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "simslam/core/dataset_format.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/hash.h"
@@ -50,9 +50,9 @@ std::string MarkerPath(const std::string& seq_dir, int index) {
   return (fs::path(seq_dir) / kWorkDir / "frames" / name).string();
 }
 
-std::string FileList(const std::vector<StampedPose>& poses, const char* title, const char* folder,
+std::string FileList(const std::vector<StampedPose>& poses, const std::string& title, const char* folder,
                      const char* extension) {
-  std::string text = std::string("# ") + title + "\n# timestamp filename\n";
+  std::string text = "# " + title + "\n# timestamp filename\n";
   for (const StampedPose& pose : poses) {
     const std::string stamp = StampName(pose.t_ns);
     text += stamp + " " + folder + "/" + stamp + extension + "\n";
@@ -79,12 +79,7 @@ std::string StampName(int64_t t_ns) {
   return buffer;
 }
 
-std::string FormatNumber(double value) {
-  char buffer[400];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed);
-  SIMSLAM_CHECK(ec == std::errc());
-  return std::string(buffer, end);
-}
+std::string FormatNumber(double value) { return FormatShortest(value); }
 
 FrameLayout FrameLayout::From(const GenerateConfig& config) {
   FrameLayout layout;
@@ -150,15 +145,17 @@ FileRecords WriteTextFiles(const std::string& seq_dir, const std::vector<Stamped
   FileRecords records;
   records["rgb.txt"] =
       WriteRecorded((dir / "rgb.txt").string(), FileList(poses, "color images", "rgb", ".png"));
-  records["depth.txt"] =
-      WriteRecorded((dir / "depth.txt").string(),
-                    FileList(poses, "depth maps (ground truth, depth_z x 5000)", "depth", ".png"));
+  records["depth.txt"] = WriteRecorded(
+      (dir / "depth.txt").string(),
+      FileList(poses, "depth maps (ground truth, depth_z x " + FormatNumber(kTumDepthScale) + ")", "depth",
+               ".png"));
   records["associations.txt"] =
       WriteRecorded((dir / "associations.txt").string(), Associations(poses, "depth"));
   if (layout.depth_sensor) {
-    records["depth_sensor.txt"] =
-        WriteRecorded((dir / "depth_sensor.txt").string(),
-                      FileList(poses, "depth maps (sensor model, depth_z x 5000)", "depth_sensor", ".png"));
+    records["depth_sensor.txt"] = WriteRecorded(
+        (dir / "depth_sensor.txt").string(),
+        FileList(poses, "depth maps (sensor model, depth_z x " + FormatNumber(kTumDepthScale) + ")",
+                 "depth_sensor", ".png"));
     records["associations_sensor.txt"] =
         WriteRecorded((dir / "associations_sensor.txt").string(), Associations(poses, "depth_sensor"));
   }
@@ -170,72 +167,57 @@ FileRecords WriteTextFiles(const std::string& seq_dir, const std::vector<Stamped
 
 FileRecord WriteCalibration(const std::string& path, const GenerateConfig& config,
                             const SensorOptions& sensor, const CalibrationInfo& info) {
-  const CameraModel& c = config.camera;
-  std::string y =
-      "# simslam calibration: intrinsics (OpenCV pinhole, pixel centres at integer coordinates),\n"
-      "# depth encoding and the sensor models applied.\n";
-  y += "width: " + std::to_string(c.width) + "\nheight: " + std::to_string(c.height) + "\n";
-  y += "fx: " + FormatNumber(c.fx) + "\nfy: " + FormatNumber(c.fy) + "\n";
-  y += "cx: " + FormatNumber(c.cx) + "\ncy: " + FormatNumber(c.cy) + "\n";
-  y += std::string("distortion: ") + DistortionModelName(c.distortion) + "\ncoeffs: [";
-  for (size_t i = 0; i < c.coeffs.size(); ++i) y += (i ? ", " : "") + FormatNumber(c.coeffs[i]);
-  y += "]\n";
-  y += "depth_scale: 5000         # depth/<t>.png = depth_z [m] * depth_scale, 0 = no measurement\n";
-  y += "depth_kind: depth_z       # distance along the optical axis (ground truth, noise-free)\n";
-  if (config.output.range)
-    y += "range_kind: euclidean     # range/<t>.exr: float32 metres from the camera centre\n";
-  if (sensor.depth_enabled()) {
-    y += "depth_sensor_kind: depth_z  # depth_sensor/<t>.png: the depth sensor model's output, same scale\n";
-  }
-  y += "camera_height: " + FormatNumber(info.camera_height) +
-       "  # m, nominal camera height above the floor (configured, not measured)\n";
-  y += "floor_z: " + FormatNumber(info.floor_z) + "\n";
+  SequenceCalibration calibration;
+  calibration.camera = config.camera;
+  calibration.depth_scale = kTumDepthScale;
+  calibration.has_range = config.output.range;
+  calibration.has_depth_sensor = sensor.depth_enabled();
+  calibration.camera_height_m = info.camera_height;
+  calibration.floor_z_m = info.floor_z;
   // eval's view metric treats points farther than max_range (Euclidean)
   // as unseen. The sensor model cuts depth_z at max_depth, and every point
   // within that range has depth_z below it, so max_depth is the range the
   // sensor surely covers. Exact depth has no cap to record (its PNGs
   // saturate at 65535 / depth_scale = 13.107 m; range/ does not).
-  if (sensor.depth_enabled()) {
-    y += "max_range: " + FormatNumber(sensor.depth.max_depth) +
-         "  # m, the depth sensor model's max_depth (depth_z beyond it reads 0)\n";
-  }
-  y += "depth_sensor:\n";
-  for (const auto& [key, value] : sensor.depth.Describe()) y += "  " + key + ": " + value + "\n";
+  if (sensor.depth_enabled()) calibration.max_range_m = sensor.depth.max_depth;
+  for (const auto& [key, value] : sensor.depth.Describe()) calibration.depth_sensor.push_back({key, {value}});
+  std::vector<CalibrationEntry>& y = calibration.rgb_sensor;
+  auto flag = [&y](const char* key, bool value) { y.push_back({key, {value ? "true" : "false"}}); };
+  auto number = [&y](const char* key, double value, const char* comment = "") {
+    y.push_back({key, {FormatNumber(value)}, false, comment});
+  };
   const RgbSensorOptions& rgb = sensor.rgb;
-  y += "rgb_sensor:\n";
-  y += std::string("  tone_map: ") + (rgb.tone_map ? "true" : "false") + "\n";
-  y += std::string("  noise: ") + (rgb.noise.enabled ? "true" : "false") + "\n";
+  flag("tone_map", rgb.tone_map);
+  flag("noise", rgb.noise.enabled);
   if (rgb.noise.enabled) {
-    y += "  shot_gain: " + FormatNumber(rgb.noise.shot_gain) + "\n";
-    y += "  read_variance: " + FormatNumber(rgb.noise.read_variance) + "\n";
+    number("shot_gain", rgb.noise.shot_gain);
+    number("read_variance", rgb.noise.read_variance);
   }
-  y += "  vignetting: " + rgb.vignetting.model + "\n";
+  y.push_back({"vignetting", {rgb.vignetting.model}});
   if (!rgb.vignetting.coefficients.empty()) {
-    y += "  vignetting_coefficients: [";
-    for (size_t i = 0; i < rgb.vignetting.coefficients.size(); ++i) {
-      y += (i ? ", " : "") + FormatNumber(rgb.vignetting.coefficients[i]);
-    }
-    y += "]\n";
+    CalibrationEntry coefficients{"vignetting_coefficients", {}, true};
+    for (double k : rgb.vignetting.coefficients) coefficients.values.push_back(FormatNumber(k));
+    y.push_back(std::move(coefficients));
   }
-  y += std::string("  auto_exposure: ") + (rgb.auto_exposure.enabled ? "true" : "false") + "\n";
+  flag("auto_exposure", rgb.auto_exposure.enabled);
   if (rgb.auto_exposure.enabled) {
-    y += "  auto_exposure_target: " + FormatNumber(rgb.auto_exposure.target_luminance) + "\n";
-    y += "  auto_exposure_smoothing: " + FormatNumber(rgb.auto_exposure.smoothing) + "\n";
+    number("auto_exposure_target", rgb.auto_exposure.target_luminance);
+    number("auto_exposure_smoothing", rgb.auto_exposure.smoothing);
   }
   const ShutterOptions& shutter = sensor.shutter;
-  y += std::string("  motion_blur: ") + (shutter.blur() ? "true" : "false") + "\n";
+  flag("motion_blur", shutter.blur());
   if (shutter.blur()) {
-    y += "  exposure_time: " + FormatNumber(shutter.exposure_time) + "  # s, centred on the timestamp\n";
-    y += "  motion_blur_samples: " + std::to_string(shutter.motion_blur.samples) + "\n";
+    number("exposure_time", shutter.exposure_time, "s, centred on the timestamp");
+    y.push_back({"motion_blur_samples", {std::to_string(shutter.motion_blur.samples)}});
   }
-  y += std::string("  rolling_shutter: ") + (shutter.rolling() ? "true" : "false") + "\n";
+  flag("rolling_shutter", shutter.rolling());
   if (shutter.rolling()) {
-    y += "  readout_time: " + FormatNumber(shutter.readout_time) +
-         "  # s, first row to last row, centred on the timestamp; depth stays global-shutter\n";
-    y += "  rolling_shutter_time_samples: " + std::to_string(shutter.rolling_shutter.time_samples) + "\n";
+    number("readout_time", shutter.readout_time,
+           "s, first row to last row, centred on the timestamp; depth stays global-shutter");
+    y.push_back({"rolling_shutter_time_samples", {std::to_string(shutter.rolling_shutter.time_samples)}});
   }
-  y += "  seed: " + std::to_string(rgb.seed) + "\n";
-  return WriteRecorded(path, y);
+  y.push_back({"seed", {std::to_string(rgb.seed)}});
+  return WriteRecorded(path, CalibrationYaml(calibration));
 }
 
 void RemoveStaleTemporaries(const std::string& seq_dir) {

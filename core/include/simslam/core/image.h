@@ -28,7 +28,7 @@ struct Image {
 };
 
 using ImageRgb8 = Image<uint8_t>;  // 3 channels, sRGB
-using ImageU16 = Image<uint16_t>;  // 1 channel: TUM depth (x5000) or instance ids
+using ImageU16 = Image<uint16_t>;  // 1 channel: TUM depth (x kTumDepthScale) or instance ids
 using ImageF32 = Image<float>;     // 1 channel depth/range in metres, or 3-channel normals
 
 // Lossless EXR compression of float images: what pays depends on the content.
@@ -56,9 +56,13 @@ ImageRgb8 ReadImageRgb8(const std::string& path);  // grey and RGBA converted to
 ImageU16 ReadImageU16(const std::string& path);    // single-channel 16-bit
 ImageF32 ReadImageF32(const std::string& path, int channels = 1);
 
-// TUM depth encoding: metres <-> uint16 at `scale` units per metre (5000),
+// TUM RGB-D's depth PNG scale: uint16 units per metre (0.2 mm steps, 13.107 m
+// at most). Every default and writer of the scale names this constant.
+inline constexpr double kTumDepthScale = 5000.0;
+
+// TUM depth encoding: metres <-> uint16 at `scale` units per metre,
 // 0 = no measurement; values beyond 65535/scale clip to 0 (no measurement).
-ImageU16 EncodeDepth(const ImageF32& depth_m, double scale = 5000.0);
-ImageF32 DecodeDepth(const ImageU16& depth, double scale = 5000.0);
+ImageU16 EncodeDepth(const ImageF32& depth_m, double scale = kTumDepthScale);
+ImageF32 DecodeDepth(const ImageU16& depth, double scale = kTumDepthScale);
 
 }  // namespace simslam

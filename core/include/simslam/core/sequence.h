@@ -1,5 +1,5 @@
-// Reading a TUM RGB-D layout sequence: calibration.yaml and the list of
-// associated RGB and depth frames (associations file, or rgb.txt + depth.txt
+// Reading a TUM RGB-D layout sequence: the list of associated RGB and depth
+// frames (associations file, or rgb.txt + depth.txt
 // associated by time as TUM's associate.py does).
 #pragma once
 
@@ -8,25 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "simslam/core/camera.h"
+#include "simslam/core/dataset_format.h"  // SequenceCalibration, ReadSequenceCalibration
 
 namespace simslam {
-
-// What readers need from SEQ/calibration.yaml. The file is the generator's and
-// grows with it, so only the intrinsics are required and other keys are
-// ignored.
-struct SequenceCalibration {
-  CameraModel camera;
-  double depth_scale = 5000.0;            // depth/<t>.png units per metre
-  std::optional<double> max_range_m;      // `max_range`, when the file gives the sensor's range
-  std::optional<double> camera_height_m;  // `camera_height` above the floor, when known
-  std::optional<double> floor_z_m;        // `floor_z`: world z of the floor the GT was made on
-};
-
-// Reads width, height, fx, fy, cx, cy (required), distortion + coeffs,
-// depth_scale, max_range, camera_height and floor_z (optional). InputError
-// "file:line: key: problem".
-SequenceCalibration ReadSequenceCalibration(const std::string& path);
 
 struct SequenceFrame {
   int64_t t_rgb_ns = 0;

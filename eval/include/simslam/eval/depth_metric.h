@@ -15,8 +15,8 @@ struct DepthEvalOptions {
   // GT pixels count when 0 < depth <= max_depth_m; 10 m is the indoor cap
   // (NYU protocol), beyond the range of RGB-D sensors.
   double max_depth_m = 10.0;
-  // 16-bit PNG units per metre (TUM: 5000); EXR files hold metres.
-  double png_scale = 5000.0;
+  // 16-bit PNG units per metre (TUM's); EXR files hold metres.
+  double png_scale = kTumDepthScale;
   // A GT discontinuity lies between 4-neighbours a, b when
   // |z_a - z_b| > edge_relative_jump * min(z_a, z_b): 10% separates object
   // boundaries from the slope of a wall seen at a grazing angle.
