@@ -687,4 +687,19 @@ PlyData ReadPly(const std::string& path) {
   return data;
 }
 
+void CheckPlyStructure(const std::string& path) {
+  const MappedFile file(path);
+  const std::string_view bytes = file.bytes();
+  const Header header = ParseHeader(path, bytes);
+  BodyReader reader(path, bytes.substr(header.body_offset), header.format);
+  for (const Element& element : header.elements) {
+    // Records without properties take no bytes, so no file size bounds them.
+    if (element.properties.empty() && element.count > 0) {
+      throw InputError(path + ": element '" + element.name + "' has " + std::to_string(element.count) +
+                       " records but no properties");
+    }
+    SkipElement(reader, element);
+  }
+}
+
 }  // namespace simslam

@@ -28,5 +28,10 @@ void WritePly(const std::string& path, const PlyData& data,
 // order; faces as polygon lists (triangulated as fans). Throws InputError
 // "file: what is wrong" for truncated or malformed files.
 PlyData ReadPly(const std::string& path);
+// Walks the header and every record of a PLY file without keeping anything:
+// the check before another reader (assimp) gets the file, which crashes,
+// hangs or allocates gigabytes on truncated headers and counts the file
+// cannot hold. Throws the same InputErrors as ReadPly.
+void CheckPlyStructure(const std::string& path);
 
 }  // namespace simslam
