@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <condition_variable>
@@ -22,6 +23,29 @@ namespace simslam {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// The running process groups, visible to the signal handler: the children
+// are in their own groups, so a Ctrl-C at the terminal does not reach them
+// and the handler takes them down before the suite itself goes.
+constexpr int kMaxGroups = 256;
+std::atomic<pid_t> g_groups[kMaxGroups];
+struct sigaction g_old_int, g_old_term;
+
+void KillGroupsAndDie(int sig) {
+  for (std::atomic<pid_t>& g : g_groups) {
+    const pid_t group = g.load();
+    if (group > 0) kill(-group, SIGKILL);
+  }
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+void TrackGroup(pid_t group, bool running) {
+  for (std::atomic<pid_t>& g : g_groups) {
+    pid_t expected = running ? 0 : group;
+    if (g.compare_exchange_strong(expected, running ? group : 0)) return;
+  }
+}
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -45,6 +69,11 @@ std::string CommandLine(const std::vector<std::string>& argv) {
 class LocalBackend final : public Backend {
  public:
   explicit LocalBackend(int parallel) {
+    struct sigaction action = {};
+    action.sa_handler = KillGroupsAndDie;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &g_old_int);
+    sigaction(SIGTERM, &action, &g_old_term);
     for (int i = 0; i < parallel; ++i) workers_.emplace_back([this] { Work(); });
   }
   ~LocalBackend() override {
@@ -55,6 +84,8 @@ class LocalBackend final : public Backend {
     }
     queue_cv_.notify_all();
     for (std::thread& t : workers_) t.join();
+    sigaction(SIGINT, &g_old_int, nullptr);
+    sigaction(SIGTERM, &g_old_term, nullptr);
   }
 
   int Submit(Job job) override {
@@ -140,6 +171,7 @@ class LocalBackend final : public Backend {
         if (pid > 0) {
           setpgid(pid, pid);  // also in the parent: no race with a kill below
           running_.insert(pid);
+          TrackGroup(pid, true);
         }
       }
       if (pid < 0) {
@@ -172,6 +204,7 @@ class LocalBackend final : public Backend {
       {
         std::lock_guard lock(mutex_);
         running_.erase(pid);
+        TrackGroup(pid, false);
       }
       r.command_wall_s.push_back(Seconds(Clock::now() - command_start));
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -209,7 +242,7 @@ class LocalBackend final : public Backend {
 }  // namespace
 
 std::unique_ptr<Backend> CreateLocalBackend(const BackendOptions& options) {
-  if (options.parallel < 1 || options.parallel > 256) throw InputError("-j: must be in 1..256");
+  if (options.parallel < 1 || options.parallel > kMaxGroups) throw InputError("-j: must be in 1..256");
   if (!options.extra.empty()) {
     throw InputError("--backend-option: the local backend takes none (got '" + options.extra[0] + "')");
   }
