@@ -11,7 +11,7 @@ struct Entry {
   const char* name;
   Factory create;
 };
-const Entry kBackends[] = {{"local", CreateLocalBackend}};
+const Entry kBackends[] = {{"local", CreateLocalBackend}, {"slurm", CreateSlurmBackend}};
 
 }  // namespace
 

@@ -68,5 +68,6 @@ std::unique_ptr<Backend> CreateBackend(const std::string& name, const BackendOpt
 std::vector<std::string> BackendNames();
 
 std::unique_ptr<Backend> CreateLocalBackend(const BackendOptions& options);
+std::unique_ptr<Backend> CreateSlurmBackend(const BackendOptions& options);  // backend_slurm.cc
 
 }  // namespace simslam
