@@ -1,1 +1,1 @@
-simslam_module(scenes simslam_core assimp::assimp)
+simslam_module(scenes simslam_core assimp::assimp nlohmann_json::nlohmann_json)

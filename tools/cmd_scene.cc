@@ -1,10 +1,12 @@
 // `simslam scene CONFIG.yaml|MESH --out scene.ply|.obj`: build or load a
 // scene, export it and print its size.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "commands.h"
 #include "simslam/scenes/export.h"
+#include "simslam/scenes/mesh_loader.h"
 #include "simslam/scenes/scene_config.h"
 
 namespace simslam::cli {
@@ -20,7 +22,11 @@ void RegisterSceneCommand(CLI::App& app) {
   cmd->add_option("--out,-o", *out, "output file: .ply (vertex colours) or .obj (+ .mtl and textures)")
       ->required();
   cmd->callback([input, out] {
-    const Scene scene = *input == "default" ? DefaultScene() : LoadSceneFromPath(*input);
+    const std::string ext = std::filesystem::path(*input).extension().string();
+    const bool mesh_file = *input != "default" && ext != ".yaml" && ext != ".yml";
+    MeshLoadReport report;  // mesh files: where the up axis came from
+    const Scene scene = !mesh_file ? (*input == "default" ? DefaultScene() : LoadSceneFromPath(*input))
+                                   : LoadMeshFile(*input, {}, &report);
     ExportScene(scene, *out);
     const Box3 bounds = scene.Bounds();
     const Eigen::Vector3f size = bounds.Size();
@@ -30,6 +36,7 @@ void RegisterSceneCommand(CLI::App& app) {
         scene.rooms.size(), scene.lights.size(), scene.FloorArea());
     std::printf("bounds %.2f x %.2f x %.2f m, hash %016llx\nwrote %s\n", size.x(), size.y(), size.z(),
                 static_cast<unsigned long long>(scene.Hash()), out->c_str());
+    if (mesh_file) std::printf("axes: %s\n", report.axes.c_str());
   });
 }
 

@@ -23,6 +23,7 @@
 #include <numbers>
 #include <string>
 
+#include "mesh_files.h"
 #include "simslam/core/error.h"
 
 namespace simslam {
@@ -65,7 +66,7 @@ bool GetMetadata(const aiScene& scene, const char* key, T* value) {
   return scene.mMetaData != nullptr && scene.mMetaData->Get(key, *value);
 }
 
-// The file's up axis as documented in mesh_loader.h.
+// The file's up axis by its format's convention, as documented in mesh_loader.h.
 bool FileIsYUp(const aiScene& scene, const std::string& ext, const MeshLoadOptions& options) {
   if (options.up_axis != "auto") return options.up_axis == "y";
   if (ext == ".fbx") {
@@ -184,6 +185,8 @@ class TextureLoader {
  private:
   // Relative to the model file; Windows separators and absolute paths from
   // another machine fall back to the bare file name beside the model.
+  // Names that differ from the file only in case (models made on Windows)
+  // are matched case-insensitively when no exact name exists.
   std::string Resolve(std::string reference) const {
     std::replace(reference.begin(), reference.end(), '\\', '/');
     const fs::path ref(reference);
@@ -192,7 +195,10 @@ class TextureLoader {
       std::error_code ec;
       if (fs::is_regular_file(candidate, ec)) return candidate.lexically_normal().string();
     }
-    return "";
+    if (!ref.is_absolute()) {
+      if (std::string found = mesh_files::FindFileIgnoringCase(model_dir_, ref); !found.empty()) return found;
+    }
+    return mesh_files::FindFileIgnoringCase(model_dir_, ref.filename());
   }
 
   void Warn(const std::string& message) const {
@@ -435,13 +441,17 @@ bool MeshLoadOptions::IsValid(std::string* why) const {
   return true;
 }
 
-Scene LoadMeshFile(const std::string& path, const MeshLoadOptions& options) {
+Scene LoadMeshFile(const std::string& path, const MeshLoadOptions& options, MeshLoadReport* report) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(path + ": " + why);
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
   if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, expected a mesh file");
   if (fs::file_size(path, ec) == 0 && !ec) throw InputError(path + ": file is empty");
+  const std::string ext = Lower(fs::path(path).extension().string());
+  mesh_files::PrecheckMeshFile(path, ext);
+  const mesh_files::HabitatAxes habitat =
+      options.habitat_config ? mesh_files::ReadHabitatAxes(path) : mesh_files::HabitatAxes{};
 
   Assimp::Importer importer;
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -457,12 +467,24 @@ Scene LoadMeshFile(const std::string& path, const MeshLoadOptions& options) {
     throw InputError(path + ": malformed mesh: " + importer.GetErrorString());
   }
 
-  const std::string ext = Lower(fs::path(path).extension().string());
   // y-up files turn +90 deg about x, so file y becomes world z (written out
   // so that the conversion is exact and an OBJ export reloads bit for bit).
+  // A Habitat config's up and front (file up -> +z, front -> +y, which is the
+  // same turn for glTF's y-up, -z front) come before the format's convention.
   Eigen::Matrix3d R_world_file = Eigen::Matrix3d::Identity();
-  if (FileIsYUp(*ai, ext, options)) R_world_file << 1, 0, 0, 0, 0, -1, 0, 1, 0;
-  const double metres_per_unit = options.unit_scale > 0.0 ? options.unit_scale : FileUnitScale(*ai, ext);
+  std::string axes;
+  if (options.up_axis == "auto" && habitat.has_axes) {
+    R_world_file = habitat.R_world_file;
+    axes = "up " + habitat.up_text + " from " + habitat.source;
+  } else if (FileIsYUp(*ai, ext, options)) {
+    R_world_file << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+    axes = options.up_axis == "auto" ? "y-up by the " + ext + " convention" : "y-up (up_axis: y)";
+  } else {
+    axes = options.up_axis == "auto" ? "z-up by the " + ext + " convention" : "z-up (up_axis: z)";
+  }
+  const double metres_per_unit = options.unit_scale > 0.0        ? options.unit_scale
+                                 : habitat.units_to_meters > 0.0 ? habitat.units_to_meters
+                                                                 : FileUnitScale(*ai, ext);
   Eigen::Matrix4d world_from_file = Eigen::Matrix4d::Identity();
   world_from_file.topLeftCorner<3, 3>() = options.scale * metres_per_unit * R_world_file;
   world_from_file.topRightCorner<3, 1>() = options.offset;
@@ -481,7 +503,69 @@ Scene LoadMeshFile(const std::string& path, const MeshLoadOptions& options) {
   converter.AddLights();
   if (scene.lights.empty() && options.add_default_lights) AddDefaultLights(&scene);
   if (!scene.IsValid(&why)) throw InputError(path + ": " + why);
+  const std::string problem = CheckUpAxis(scene);
+  if (!problem.empty()) {
+    const char* other = R_world_file(2, 1) != 0.0 ? "z" : "y";  // file y became world z: suggest z, and back
+    std::fprintf(stderr,
+                 "simslam: warning: %s: %s; the file was read %s, so its up axis is probably another: set "
+                 "the scene's up_axis: %s%s\n",
+                 path.c_str(), problem.c_str(), axes.c_str(), other,
+                 habitat.has_axes ? " (or fix the Habitat config's \"up\")" : "");
+  }
+  if (report != nullptr) {
+    report->axes = axes;
+    report->up_axis_hint = problem;
+  }
   return scene;
+}
+
+std::string CheckUpAxis(const Scene& scene) {
+  const Box3 bounds = scene.Bounds();
+  if (bounds.Empty()) return "";
+  const Eigen::Vector3f size = bounds.Size();
+  char text[256];
+  // A building or room is wider than it is tall; a few centimetres of slack
+  // keep a cube-shaped object from tripping it.
+  constexpr float kExtentSlack = 1.05f;
+  if (size.z() > kExtentSlack * std::max(size.x(), size.y())) {
+    std::snprintf(text, sizeof text, "its largest extent is vertical (%.2f x %.2f x %.2f m)", size.x(),
+                  size.y(), size.z());
+    return text;
+  }
+  // Horizontal triangle area by height, split by facing: the lowest height
+  // bin that holds a large share of it should face up (a floor).
+  constexpr float kHorizontalCos = 0.95f;  // |n.z| of a horizontal triangle (18 deg)
+  constexpr float kBinHeight = 0.05f;      // m
+  constexpr double kLargeShare = 0.2;      // of all horizontal area
+  constexpr double kDownMajority = 2.0;    // down-facing over up-facing area in that bin
+  const int bins = std::max(1, static_cast<int>(std::ceil(size.z() / kBinHeight)) + 1);
+  std::vector<double> up(static_cast<size_t>(bins), 0.0), down(static_cast<size_t>(bins), 0.0);
+  double total = 0.0;
+  for (const Mesh& mesh : scene.meshes) {
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      const Eigen::Vector3f& a = mesh.positions[t[0]];
+      const Eigen::Vector3f n = (mesh.positions[t[1]] - a).cross(mesh.positions[t[2]] - a);
+      const float area2 = n.norm();
+      if (!(area2 > 0.f) || std::abs(n.z()) < kHorizontalCos * area2) continue;
+      const float z = (a.z() + mesh.positions[t[1]].z() + mesh.positions[t[2]].z()) / 3.f;
+      const int bin = std::clamp(static_cast<int>((z - bounds.min.z()) / kBinHeight), 0, bins - 1);
+      (n.z() > 0.f ? up : down)[static_cast<size_t>(bin)] += 0.5 * area2;
+      total += 0.5 * area2;
+    }
+  }
+  if (total <= 0.0) return "";
+  for (int b = 0; b < bins; ++b) {
+    const double area = up[static_cast<size_t>(b)] + down[static_cast<size_t>(b)];
+    if (area < kLargeShare * total) continue;
+    if (down[static_cast<size_t>(b)] > kDownMajority * up[static_cast<size_t>(b)]) {
+      std::snprintf(text, sizeof text,
+                    "its lowest large horizontal surface (%.1f m^2 at z = %.2f m) faces down, like a ceiling",
+                    area, bounds.min.z() + (b + 0.5f) * kBinHeight);
+      return text;
+    }
+    return "";
+  }
+  return "";
 }
 
 void AddDefaultLights(Scene* scene) {

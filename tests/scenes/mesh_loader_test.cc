@@ -451,8 +451,12 @@ TEST_F(MeshLoaderTest, GarbageIsAnErrorNamingTheFile) {
   for (int i = 0; i < 512; ++i) garbage += static_cast<char>((i * 7919 + 13) % 256);
   const std::string path = Write("garbage.ply", garbage);
   const std::string message = InputErrorOf([&] { LoadMeshFile(path); });
-  EXPECT_EQ(message.rfind(path + ": cannot load mesh: ", 0), 0u) << message;
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  // PLY files are checked by simslam's own reader before assimp sees them.
+  EXPECT_EQ(message, path + ": not a PLY file (first line is not 'ply')");
+  const std::string stl = Write("garbage.stl", garbage);
+  const std::string stl_message = InputErrorOf([&] { LoadMeshFile(stl); });
+  EXPECT_EQ(stl_message.rfind(stl + ": cannot load mesh: ", 0), 0u) << stl_message;
+  EXPECT_EQ(stl_message.find('\n'), std::string::npos) << stl_message;
 }
 
 TEST_F(MeshLoaderTest, TextWithoutFacesContainsNoTriangles) {
