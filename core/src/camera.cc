@@ -159,9 +159,12 @@ std::optional<DistortionModel> ParseDistortionModel(const std::string& name) {
 }
 
 bool CameraModel::IsValid(std::string* why) const {
-  if (width <= 0 || height <= 0) {
-    return Fail(why,
-                "image size must be positive, got " + std::to_string(width) + "x" + std::to_string(height));
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  if (width <= 0 || height <= 0) return Fail(why, "image size must be positive, got " + size);
+  if (width > kMaxCameraSide || height > kMaxCameraSide || int64_t{width} * height > kMaxCameraPixels) {
+    return Fail(why, "image size " + size + " is outside the supported range: width and height in [1, " +
+                         std::to_string(kMaxCameraSide) + "], at most " + std::to_string(kMaxCameraPixels) +
+                         " pixels (4096x4096)");
   }
   if (!(std::isfinite(fx) && fx > 0.0)) {
     return Fail(why, "fx must be a positive finite number, got " + Number(fx));

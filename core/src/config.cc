@@ -2,6 +2,8 @@
 #include "simslam/core/config.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -204,6 +206,48 @@ Eigen::Vector3d ConfigNode::As<Eigen::Vector3d>() const {
 template <>
 Eigen::Vector4d ConfigNode::As<Eigen::Vector4d>() const {
   return AsVector<4>(*this);
+}
+
+bool NumberRange::Contains(double value) const {
+  if (!std::isfinite(value)) return false;
+  const bool above_min = min_open ? value > min : value >= min;
+  const bool below_max = max_open ? value < max : value <= max;
+  return above_min && below_max;
+}
+
+std::string NumberRange::ToString() const {
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "%s%.10g, %.10g%s", min_open ? "(" : "[", min, max,
+                max_open ? ")" : "]");
+  return buffer;
+}
+
+std::string OutOfRangeMessage(double value, const NumberRange& range, const std::string& unit) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.10g", value);
+  const std::string allowed = range.ToString() + (unit.empty() ? "" : " " + unit);
+  if (!std::isfinite(value)) return std::string(buffer) + " is not a finite number in " + allowed;
+  return std::string(buffer) + " is outside " + allowed;
+}
+
+double GetNumberInRange(const ConfigNode& node, const std::string& key, double fallback,
+                        const NumberRange& range, const std::string& unit) {
+  if (!node.Has(key)) return fallback;
+  const double value = node[key].As<double>();
+  if (!range.Contains(value)) node[key].Fail(OutOfRangeMessage(value, range, unit));
+  return value;
+}
+
+int64_t GetIntegerInRange(const ConfigNode& node, const std::string& key, int64_t fallback, int64_t min,
+                          int64_t max, const std::string& unit) {
+  if (!node.Has(key)) return fallback;
+  const ConfigNode child = node[key];
+  // Read as a double first, so 1e12 or 3.5 gets the range message, not a type error.
+  const double as_double = child.As<double>();
+  const NumberRange range{static_cast<double>(min), static_cast<double>(max)};
+  if (!range.Contains(as_double)) child.Fail(OutOfRangeMessage(as_double, range, unit));
+  if (as_double != std::floor(as_double)) child.Fail("must be a whole number in " + range.ToString());
+  return static_cast<int64_t>(as_double);
 }
 
 }  // namespace simslam

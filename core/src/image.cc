@@ -124,6 +124,11 @@ std::string DescribeSpec(const OIIO::ImageSpec& spec) {
          (spec.format.is_floating_point() ? " float " : " ") + std::to_string(spec.nchannels) + "-channel";
 }
 
+// Largest image read: frames are at most kMaxCameraPixels, but mesh textures
+// of 8192x8192 are common; 8192^2 RGB floats are 800 MB.
+constexpr int kMaxReadSide = 16384;
+constexpr int64_t kMaxReadPixels = int64_t{8192} * 8192;
+
 struct OpenedImage {
   std::unique_ptr<OIIO::ImageInput> input;
   OIIO::ImageSpec spec;
@@ -141,6 +146,14 @@ OpenedImage OpenImage(const std::string& path) {
   opened.spec = opened.input->spec();
   if (opened.spec.width <= 0 || opened.spec.height <= 0 || opened.spec.depth != 1) {
     throw InputError(path + ": not a 2D image");
+  }
+  // A 100-byte PNG header can claim 2^31 x 2^31 pixels: refuse before allocating.
+  if (opened.spec.width > kMaxReadSide || opened.spec.height > kMaxReadSide ||
+      int64_t{opened.spec.width} * opened.spec.height > kMaxReadPixels) {
+    throw InputError(path + ": image size " + std::to_string(opened.spec.width) + "x" +
+                     std::to_string(opened.spec.height) + " is beyond what simslam reads (sides up to " +
+                     std::to_string(kMaxReadSide) + ", " + std::to_string(kMaxReadPixels) +
+                     " pixels: 8192x8192)");
   }
   return opened;
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/scenes/mesh_loader.h"
 #include "simslam/scenes/procedural.h"
@@ -29,23 +30,11 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::string FormatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 // Typed reads with range checks; each failure points at the offending key.
 double ReadNumber(const ConfigNode& parent, const std::string& key, double fallback) {
   if (!parent.Has(key)) return fallback;
   const double value = parent[key].As<double>();
   if (!std::isfinite(value)) parent[key].Fail("must be finite");
-  return value;
-}
-
-double ReadAtLeast(const ConfigNode& parent, const std::string& key, double fallback, double min) {
-  const double value = ReadNumber(parent, key, fallback);
-  if (value < min) parent[key].Fail("must be >= " + FormatNumber(min));
   return value;
 }
 
@@ -56,6 +45,23 @@ Eigen::Vector3d ReadVector3(const ConfigNode& parent, const std::string& key,
   if (!v.allFinite()) parent[key].Fail("must be finite");
   return v;
 }
+
+// Positions in the world: finite and within kMaxWorldCoordinate of the origin.
+Eigen::Vector3d ReadWorldPoint(const ConfigNode& parent, const std::string& key,
+                               const Eigen::Vector3d& fallback) {
+  const Eigen::Vector3d v = ReadVector3(parent, key, fallback);
+  if (v.cwiseAbs().maxCoeff() > kMaxWorldCoordinate)
+    parent[key].Fail("coordinates must be in [-1e+05, 1e+05] m");
+  return v;
+}
+
+// Upper bounds the options' IsValid does not have (docs/configs.md): a
+// procedural floor plan past 1e4 m^2 overflowed its grids (2^31 m^2 aborted).
+constexpr NumberRange kTotalAreaM2{0.0, 10000.0, true};
+constexpr NumberRange kIntensity{0.0, 1e6};
+constexpr NumberRange kUnitScale{0.0, 1e3};
+constexpr NumberRange kScale{0.0, 1e4, true};
+constexpr double kMaxAreaLightSideM = 100.0;
 
 // Ranges and cross-field rules live in the options' IsValid, whose message
 // reads "key: problem". It is pinned to the first key it names that the
@@ -118,14 +124,15 @@ Light ParseLight(const ConfigNode& node) {
   only_for("outer_angle_deg", light.type == Light::Type::kSpot, "spot");
   only_for("size", light.type == Light::Type::kArea, "area");
 
-  light.position = ReadVector3(node, "position", light.position.cast<double>()).cast<float>();
+  light.position = ReadWorldPoint(node, "position", light.position.cast<double>()).cast<float>();
   const Eigen::Vector3d direction = ReadVector3(node, "direction", light.direction.cast<double>());
   if (direction.norm() < 1e-9) node["direction"].Fail("must not be the zero vector");
   light.direction = direction.normalized().cast<float>();
   const Eigen::Vector3d color = ReadVector3(node, "color", light.color.cast<double>());
-  if ((color.array() < 0.0).any()) node["color"].Fail("components must be >= 0");
+  if ((color.array() < 0.0).any() || (color.array() > 1e3).any())
+    node["color"].Fail("components must be in [0, 1000]");
   light.color = color.cast<float>();
-  light.intensity = static_cast<float>(ReadAtLeast(node, "intensity", light.intensity, 0.0));
+  light.intensity = static_cast<float>(GetNumberInRange(node, "intensity", light.intensity, kIntensity));
 
   if (light.type == Light::Type::kSpot) {
     // Either angle alone moves the other's default out of its way.
@@ -143,7 +150,8 @@ Light ParseLight(const ConfigNode& node) {
     Eigen::Vector2d size(1.0, 1.0);
     if (node.Has("size")) {
       size = node["size"].As<Eigen::Vector2d>();
-      if (!size.allFinite() || (size.array() <= 0.0).any()) node["size"].Fail("width and height must be > 0");
+      if (!size.allFinite() || (size.array() <= 0.0).any() || (size.array() > kMaxAreaLightSideM).any())
+        node["size"].Fail("width and height must be in (0, 100] m");
     }
     SetAreaExtent(light.direction, size.x(), size.y(), &light);
   }
@@ -163,7 +171,7 @@ struct LightingOverrides {
       lights.emplace();
       for (size_t i = 0; i < list.size(); ++i) lights->push_back(ParseLight(list[i]));
     }
-    if (node.Has("ambient")) ambient = static_cast<float>(ReadAtLeast(node, "ambient", 0.0, 0.0));
+    if (node.Has("ambient")) ambient = static_cast<float>(GetNumberInRange(node, "ambient", 0.0, {0.0, 1e3}));
   }
   void ApplyTo(Scene* scene) const {
     if (lights) scene->lights = *lights;
@@ -179,7 +187,7 @@ Scene LoadProcedural(const ConfigNode& node) {
   ProceduralOptions o;
   o.layout = node.Get<std::string>("layout", o.layout);
   o.num_rooms = node.Get<int>("num_rooms", o.num_rooms);
-  o.total_area = ReadNumber(node, "total_area", o.total_area);
+  o.total_area = GetNumberInRange(node, "total_area", o.total_area, kTotalAreaM2, "m^2");
   o.furniture_density = ReadNumber(node, "furniture_density", o.furniture_density);
   o.texture_set = node.Get<std::string>("texture_set", o.texture_set);
   o.wall_height_min = ReadNumber(node, "wall_height_min", o.wall_height_min);
@@ -209,9 +217,9 @@ Scene LoadFile(const ConfigNode& node) {
   if (!fs::exists(path, ec)) node["file"].Fail("no such file '" + path + "'");
   MeshLoadOptions o;
   o.up_axis = node.Get<std::string>("up_axis", o.up_axis);
-  o.unit_scale = ReadNumber(node, "unit_scale", o.unit_scale);
-  o.scale = ReadNumber(node, "scale", o.scale);
-  o.offset = ReadVector3(node, "offset", o.offset);
+  o.unit_scale = GetNumberInRange(node, "unit_scale", o.unit_scale, kUnitScale, "m per file unit");
+  o.scale = GetNumberInRange(node, "scale", o.scale, kScale);
+  o.offset = ReadWorldPoint(node, "offset", o.offset);
   const LightingOverrides lighting(node);
   // Lights given in the config replace the defaults, so do not add them.
   o.add_default_lights = !lighting.lights;

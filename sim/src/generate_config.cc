@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "config_checks.h"
+#include "config_include.h"
 #include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
@@ -24,27 +25,25 @@ using config_checks::Validate;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kMaxSets = 100000;
-constexpr int kMaxImageSide = 16384;
-
-double Positive(const ConfigNode& node, const std::string& key, double fallback) {
-  const double value = Number(node, key, fallback);
-  if (!(value > 0.0)) node[key].Fail("must be > 0");
-  return value;
-}
-
-double NonNegative(const ConfigNode& node, const std::string& key, double fallback) {
-  const double value = Number(node, key, fallback);
-  if (!(value >= 0.0)) node[key].Fail("must be >= 0");
-  return value;
-}
+// Frames a run may ask for: 10^7 is ~4 days at 30 Hz.
+constexpr int64_t kMaxFrames = 10'000'000;
+// Ranges of the numbers that have no tighter rule (docs/generate.md).
+constexpr NumberRange kFocalPx{0.0, 1e6, true};
+constexpr NumberRange kPrincipalPointPx{-1e6, 1e6};
+constexpr NumberRange kLengthM{0.0, 100.0, true};
+constexpr NumberRange kSensorCoeff{0.0, 100.0};
 
 CameraModel ParseCamera(const ConfigNode& node) {
   if (node.IsNull()) node.Fail("missing required key 'camera'");
   node.ExpectKeys({"width", "height", "fx", "fy", "cx", "cy", "hfov_deg", "distortion", "coeffs"});
-  const int width = node.Require<int>("width");
-  const int height = node.Require<int>("height");
-  if (width < 1 || width > kMaxImageSide) node["width"].Fail("must be in [1, 16384]");
-  if (height < 1 || height > kMaxImageSide) node["height"].Fail("must be in [1, 16384]");
+  if (!node.Has("width")) node.Fail("missing required key 'width'");
+  if (!node.Has("height")) node.Fail("missing required key 'height'");
+  const int width = static_cast<int>(GetIntegerInRange(node, "width", 0, 1, kMaxCameraSide, "px"));
+  const int height = static_cast<int>(GetIntegerInRange(node, "height", 0, 1, kMaxCameraSide, "px"));
+  if (int64_t{width} * height > kMaxCameraPixels) {
+    node.Fail("camera size " + std::to_string(width) + "x" + std::to_string(height) + " is more than " +
+              std::to_string(kMaxCameraPixels) + " pixels (4096x4096): each frame needs ~100 bytes a pixel");
+  }
   CameraModel camera;
   if (node.Has("hfov_deg")) {
     for (const char* key : {"fx", "fy", "cx", "cy"}) {
@@ -57,10 +56,10 @@ CameraModel ParseCamera(const ConfigNode& node) {
     if (!node.Has("fx")) node.Fail("missing required key 'fx' (or give hfov_deg)");
     camera.width = width;
     camera.height = height;
-    camera.fx = Positive(node, "fx", 0.0);
-    camera.fy = Positive(node, "fy", camera.fx);
-    camera.cx = Number(node, "cx", 0.5 * (width - 1));
-    camera.cy = Number(node, "cy", 0.5 * (height - 1));
+    camera.fx = GetNumberInRange(node, "fx", 0.0, kFocalPx, "px");
+    camera.fy = GetNumberInRange(node, "fy", camera.fx, kFocalPx, "px");
+    camera.cx = GetNumberInRange(node, "cx", 0.5 * (width - 1), kPrincipalPointPx, "px");
+    camera.cy = GetNumberInRange(node, "cy", 0.5 * (height - 1), kPrincipalPointPx, "px");
   }
   const std::string distortion = node.Get<std::string>("distortion", "none");
   const std::optional<DistortionModel> model = ParseDistortionModel(distortion);
@@ -90,8 +89,8 @@ void ParseRenderer(const ConfigNode& node, GenerateConfig* config) {
   r.samples_per_pixel = node.Get<int>("samples_per_pixel", r.samples_per_pixel);
   r.area_light_samples = node.Get<int>("area_light_samples", r.area_light_samples);
   r.ao_samples = node.Get<int>("ao_samples", r.ao_samples);
-  r.ao_distance = static_cast<float>(Number(node, "ao_distance", r.ao_distance));
-  r.exposure = static_cast<float>(Number(node, "exposure", r.exposure));
+  r.ao_distance = static_cast<float>(GetNumberInRange(node, "ao_distance", r.ao_distance, kLengthM, "m"));
+  r.exposure = static_cast<float>(GetNumberInRange(node, "exposure", r.exposure, {0.0, 1e3, true}));
   r.tone_map = node.Get<bool>("tone_map", r.tone_map);
   r.band_rows = node.Get<int>("band_rows", r.band_rows);
   r.shadow_patch_size = static_cast<float>(Number(node, "shadow_patch_size", r.shadow_patch_size));
@@ -121,20 +120,28 @@ void ParseDepthSensor(const ConfigNode& node, SensorModelOptions* depth) {
   only({"min_depth", "max_depth", "edge_hole_radius", "edge_jump_ratio", "dropout_start_angle_deg",
         "dropout_full_angle_deg"},
        kinect || icl, "kinect_v1 or icl_nuim");
-  depth->min_depth = Number(node, "min_depth", depth->min_depth);
-  depth->max_depth = Number(node, "max_depth", depth->max_depth);
-  depth->axial_base = Number(node, "axial_base", depth->axial_base);
-  depth->axial_quadratic = Number(node, "axial_quadratic", depth->axial_quadratic);
-  depth->axial_offset = Number(node, "axial_offset", depth->axial_offset);
-  depth->axial_angle_coeff = Number(node, "axial_angle_coeff", depth->axial_angle_coeff);
-  depth->lateral_base = Number(node, "lateral_base", depth->lateral_base);
-  depth->lateral_angle_coeff = Number(node, "lateral_angle_coeff", depth->lateral_angle_coeff);
-  depth->pixel_shift_sigma = Number(node, "pixel_shift_sigma", depth->pixel_shift_sigma);
-  depth->focal_baseline = Number(node, "focal_baseline", depth->focal_baseline);
-  depth->disparity_step = Number(node, "disparity_step", depth->disparity_step);
-  depth->disparity_sigma = Number(node, "disparity_sigma", depth->disparity_sigma);
+  // Depth PNGs hold at most 65535 / 5000 = 13.1 m; 1 km bounds a typo.
+  depth->min_depth = GetNumberInRange(node, "min_depth", depth->min_depth, {0.0, 1e3}, "m");
+  depth->max_depth = GetNumberInRange(node, "max_depth", depth->max_depth, {0.0, 1e3, true}, "m");
+  depth->axial_base = GetNumberInRange(node, "axial_base", depth->axial_base, kSensorCoeff);
+  depth->axial_quadratic = GetNumberInRange(node, "axial_quadratic", depth->axial_quadratic, kSensorCoeff);
+  depth->axial_offset = GetNumberInRange(node, "axial_offset", depth->axial_offset, kSensorCoeff);
+  depth->axial_angle_coeff =
+      GetNumberInRange(node, "axial_angle_coeff", depth->axial_angle_coeff, kSensorCoeff);
+  depth->lateral_base = GetNumberInRange(node, "lateral_base", depth->lateral_base, kSensorCoeff);
+  depth->lateral_angle_coeff =
+      GetNumberInRange(node, "lateral_angle_coeff", depth->lateral_angle_coeff, kSensorCoeff);
+  depth->pixel_shift_sigma =
+      GetNumberInRange(node, "pixel_shift_sigma", depth->pixel_shift_sigma, kSensorCoeff, "px");
+  depth->focal_baseline =
+      GetNumberInRange(node, "focal_baseline", depth->focal_baseline, {0.0, 1e6, true}, "px m");
+  depth->disparity_step =
+      GetNumberInRange(node, "disparity_step", depth->disparity_step, {0.0, 100.0, true}, "px");
+  depth->disparity_sigma =
+      GetNumberInRange(node, "disparity_sigma", depth->disparity_sigma, kSensorCoeff, "px");
   depth->edge_hole_radius = node.Get<int>("edge_hole_radius", depth->edge_hole_radius);
-  depth->edge_jump_ratio = Number(node, "edge_jump_ratio", depth->edge_jump_ratio);
+  depth->edge_jump_ratio =
+      GetNumberInRange(node, "edge_jump_ratio", depth->edge_jump_ratio, {0.0, 100.0, true});
   depth->dropout_start_angle =
       kDegToRad * Number(node, "dropout_start_angle_deg", depth->dropout_start_angle / kDegToRad);
   depth->dropout_full_angle =
@@ -181,8 +188,8 @@ void ParseRgbSensor(const ConfigNode& node, RgbSensorOptions* rgb) {
     const ConfigNode n = node["noise"];
     n.ExpectKeys({"shot_gain", "read_variance"});
     rgb->noise.enabled = true;
-    rgb->noise.shot_gain = NonNegative(n, "shot_gain", rgb->noise.shot_gain);
-    rgb->noise.read_variance = NonNegative(n, "read_variance", rgb->noise.read_variance);
+    rgb->noise.shot_gain = GetNumberInRange(n, "shot_gain", rgb->noise.shot_gain, {0.0, 1e3});
+    rgb->noise.read_variance = GetNumberInRange(n, "read_variance", rgb->noise.read_variance, {0.0, 1e3});
   }
   if (node.Has("vignetting")) {
     const ConfigNode v = node["vignetting"];
@@ -211,11 +218,15 @@ void ParseOutput(const ConfigNode& node, OutputOptions* output) {
   output->range = node.Get<bool>("range", output->range);
   output->normals = node.Get<bool>("normals", output->normals);
   output->instance = node.Get<bool>("instance", output->instance);
-  output->gt_cloud_voxel = Positive(node, "gt_cloud_voxel", output->gt_cloud_voxel);
+  // Below 1 mm the cloud and grid outgrow memory for any room; above 1 m they say nothing.
+  output->gt_cloud_voxel =
+      GetNumberInRange(node, "gt_cloud_voxel", output->gt_cloud_voxel, {0.001, 1.0}, "m");
   output->surface_samples_per_m2 =
-      NonNegative(node, "surface_samples_per_m2", output->surface_samples_per_m2);
-  output->grid_resolution = Positive(node, "grid_resolution", output->grid_resolution);
-  output->grid_floor_tolerance = Positive(node, "grid_floor_tolerance", output->grid_floor_tolerance);
+      GetNumberInRange(node, "surface_samples_per_m2", output->surface_samples_per_m2, {0.0, 1e6}, "per m^2");
+  output->grid_resolution =
+      GetNumberInRange(node, "grid_resolution", output->grid_resolution, {0.005, 1.0}, "m");
+  output->grid_floor_tolerance =
+      GetNumberInRange(node, "grid_floor_tolerance", output->grid_floor_tolerance, {0.0, 10.0, true}, "m");
   if (node.Has("grid_height_band")) {
     const Eigen::Vector2d band = node["grid_height_band"].As<Eigen::Vector2d>();
     if (!band.allFinite() || !(band[0] < band[1]))
@@ -232,11 +243,11 @@ void ParsePair(const ConfigNode& node, PairOptions* pair) {
   pair->enabled = true;
   pair->iou_min = Number(node, "iou_min", pair->iou_min);
   pair->iou_max = Number(node, "iou_max", pair->iou_max);
-  pair->attempts = node.Get<int>("attempts", pair->attempts);
-  pair->iou_resolution = Positive(node, "iou_resolution", pair->iou_resolution);
-  pair->ray_stride = node.Get<int>("ray_stride", pair->ray_stride);
-  pair->min_length = Number(node, "min_length", pair->min_length);
-  pair->max_length = Number(node, "max_length", pair->max_length);
+  pair->attempts = static_cast<int>(GetIntegerInRange(node, "attempts", pair->attempts, 1, 10000));
+  pair->iou_resolution = GetNumberInRange(node, "iou_resolution", pair->iou_resolution, {0.005, 1.0}, "m");
+  pair->ray_stride = static_cast<int>(GetIntegerInRange(node, "ray_stride", pair->ray_stride, 1, 1024, "px"));
+  pair->min_length = GetNumberInRange(node, "min_length", pair->min_length, {0.0, 1e5}, "m");
+  pair->max_length = GetNumberInRange(node, "max_length", pair->max_length, {0.0, 1e5}, "m");
   if (node.Has("second")) pair->second = ParseTrajectoryOptions(node["second"]);
   Validate(node, *pair);
 }
@@ -330,17 +341,17 @@ GenerateConfig LoadGenerateConfig(const std::string& path, const ConfigOverrides
   GenerateConfig config;
   config.path = path;
   const ConfigNode root = ConfigNode::LoadFile(path);
-  config.text = ReadFileBytes(path);
   root.ExpectKeys({"scene", "trajectory", "camera", "renderer", "sensor", "output", "seed", "pair", "sets"});
+  config.text = config_include::WithNamedFiles(ReadFileBytes(path), root, {"scene", "trajectory"});
 
-  const ConfigNode scene = root["scene"];
-  if (scene.IsNull()) root.Fail("missing required key 'scene'");
-  if (!scene.IsMap()) scene.Fail("expected a map with a scene 'type'");
+  if (root["scene"].IsNull()) root.Fail("missing required key 'scene'");
+  const ConfigNode scene = config_include::Section(root, "scene");
+  if (!scene.IsMap()) scene.Fail("expected a map with a scene 'type', or a scene YAML file");
   config.scene_procedural = scene.Require<std::string>("type") == "procedural";
   config.scene_seed = scene.Get<uint64_t>("seed", ProceduralOptions{}.seed);
 
   if (root["trajectory"].IsNull()) root.Fail("missing required key 'trajectory'");
-  config.trajectory = ParseTrajectoryOptions(root["trajectory"]);
+  config.trajectory = ParseTrajectoryOptions(config_include::Section(root, "trajectory"));
   config.camera = ParseCamera(root["camera"]);
   if (root.Has("renderer")) ParseRenderer(root["renderer"], &config);
   if (root.Has("sensor")) {
@@ -369,7 +380,12 @@ GenerateConfig LoadGenerateConfig(const std::string& path, const ConfigOverrides
     config.trajectory.seed = *overrides.seed;
     if (config.pair.second) config.pair.second->seed = *overrides.seed;
   }
-  if (overrides.max_frames < 0) throw InputError("--frames: must be >= 0");
+  if (overrides.max_frames < 0 || overrides.max_frames > kMaxFrames) {
+    throw InputError(
+        "--frames: " +
+        OutOfRangeMessage(static_cast<double>(overrides.max_frames), {0.0, static_cast<double>(kMaxFrames)}) +
+        " (0 = the whole trajectory)");
+  }
   config.max_frames = overrides.max_frames;
   std::string why;
   if (!config.IsValid(&why)) throw InputError(root.Location() + ": " + why);
@@ -377,11 +393,18 @@ GenerateConfig LoadGenerateConfig(const std::string& path, const ConfigOverrides
 }
 
 Scene BuildScene(const GenerateConfig& config, uint64_t scene_seed) {
-  const bool patch = config.scene_procedural &&
-                     scene_seed != ConfigNode::LoadString(config.text, config.path)["scene"].Get<uint64_t>(
-                                       "seed", ProceduralOptions{}.seed);
-  const ConfigNode root =
-      ConfigNode::LoadString(patch ? PatchSceneSeed(config.text, scene_seed) : config.text, config.path);
+  // The scene map's own file: the config, or the scene YAML it names.
+  const ConfigNode config_root = ConfigNode::LoadString(config.text, config.path);
+  std::string path = config.path;
+  std::string text = config.text;
+  if (config_include::NamesFile(config_root, "scene")) {
+    path = config_include::ResolveSectionFile(config_root, "scene");
+    text = ReadFileBytes(path);
+  }
+  const bool patch =
+      config.scene_procedural && scene_seed != ConfigNode::LoadString(text, path)["scene"].Get<uint64_t>(
+                                                   "seed", ProceduralOptions{}.seed);
+  const ConfigNode root = ConfigNode::LoadString(patch ? PatchSceneSeed(text, scene_seed) : text, path);
   return LoadScene(root["scene"]);
 }
 

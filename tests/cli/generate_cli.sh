@@ -34,7 +34,7 @@ expect_bad "unknown key" "unknown.yaml:4: rendrer: unknown key \(did you mean 'r
 [ ! -e "$tmp/out_unknown" ] || fail "unknown key: output folder created"
 
 sed 's/max_speed: 0.6/max_speed: 0/' "$tmp/ok.yaml" >"$tmp/speed0.yaml"
-expect_bad "speed 0" "speed0.yaml:2: trajectory.max_speed: must be > 0$" "$tmp/speed0.yaml" --out "$tmp/out_speed"
+expect_bad "speed 0" "speed0.yaml:2: trajectory.max_speed: 0 is outside \(0, 100\] m/s$" "$tmp/speed0.yaml" --out "$tmp/out_speed"
 
 mkdir -p "$tmp/photos" && echo holiday >"$tmp/photos/beach.jpg"
 expect_bad "foreign folder" "photos: exists and is not a simslam dataset \(use --force to write into it\)$" \

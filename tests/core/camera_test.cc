@@ -64,6 +64,22 @@ double MaxRoundTripErrorPx(const CameraModel& camera) {
   return max_error;
 }
 
+// Regression (issue 16): an 8000x8000 camera took 6.5 GB and ended in bad_alloc.
+TEST(CameraModel, ImageSizeHasAnUpperBound) {
+  CameraModel camera;
+  std::string why;
+  camera.width = camera.height = 4096;
+  EXPECT_TRUE(camera.IsValid(&why)) << why;
+  camera.width = camera.height = 8000;
+  EXPECT_FALSE(camera.IsValid(&why));
+  EXPECT_EQ(why,
+            "image size 8000x8000 is outside the supported range: width and height in [1, 16384], at most "
+            "16777216 pixels (4096x4096)");
+  camera.width = 20000;
+  camera.height = 10;
+  EXPECT_FALSE(camera.IsValid(&why));
+}
+
 TEST(CameraModel, PinholeProjectsAWrittenDownPoint) {
   // (0.1, -0.2, 2.0): x/z = 0.05 -> 525 * 0.05 + 319.5; y/z = -0.1 -> -52.5 + 239.5.
   const std::optional<Eigen::Vector2d> pixel = Pinhole().Project(Eigen::Vector3d(0.1, -0.2, 2.0));

@@ -180,3 +180,34 @@ TEST_F(ConfigFileTest, LoadsFileAndResolvesPathsAgainstItsDirectory) {
 
 }  // namespace
 }  // namespace simslam
+
+namespace simslam {
+namespace {
+
+// Regression (issue 16): numbers had no upper bounds (rate_hz: 1e5, total_area 2^31).
+TEST(ConfigRange, OutOfRangeNamesFileLineKeyValueAndRange) {
+  const ConfigNode root =
+      ConfigNode::LoadString("rate_hz: 1e5\nok: 30\nn: 3.5\nbig: 1e300\nlow: 0\nnan: .nan\n", "cfg.yaml");
+  const NumberRange rate{0.0, 1000.0, true};
+  EXPECT_EQ(GetNumberInRange(root, "ok", 1.0, rate, "Hz"), 30.0);
+  EXPECT_EQ(GetNumberInRange(root, "missing", 7.0, rate, "Hz"), 7.0);  // the default is not checked
+  EXPECT_EQ(ErrorOf([&] { GetNumberInRange(root, "rate_hz", 1.0, rate, "Hz"); }),
+            "cfg.yaml:1: rate_hz: 100000 is outside (0, 1000] Hz");
+  EXPECT_EQ(ErrorOf([&] { GetNumberInRange(root, "low", 1.0, rate); }),
+            "cfg.yaml:5: low: 0 is outside (0, 1000]");
+  EXPECT_EQ(ErrorOf([&] {
+              GetNumberInRange(root, "nan", 1.0, {0.0, 1.0});
+            }),
+            "cfg.yaml:6: nan: nan is not a finite number in [0, 1]");
+  EXPECT_EQ(GetIntegerInRange(root, "ok", 1, 1, 64), 30);
+  EXPECT_EQ(ErrorOf([&] { GetIntegerInRange(root, "n", 1, 1, 64); }),
+            "cfg.yaml:3: n: must be a whole number in [1, 64]");
+  EXPECT_EQ(ErrorOf([&] { GetIntegerInRange(root, "big", 1, 1, 64, "px"); }),
+            "cfg.yaml:4: big: 1e+300 is outside [1, 64] px");
+  EXPECT_TRUE((NumberRange{0.0, 1.0, false, true}).Contains(0.0));
+  EXPECT_FALSE((NumberRange{0.0, 1.0, false, true}).Contains(1.0));
+  EXPECT_EQ((NumberRange{0.0, 1.0, false, true}).ToString(), "[0, 1)");
+}
+
+}  // namespace
+}  // namespace simslam

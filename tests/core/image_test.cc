@@ -198,5 +198,14 @@ TEST(DepthEncodingTest, DecodeInvertsEncodeForEveryUnit) {
   EXPECT_EQ(EncodeDepth(metres), all);
 }
 
+// Regression (issue 16 hardening): a 68-byte PNG whose header claims
+// 100000x100000 pixels made OpenImageIO allocate 30 GB (bad_alloc, exit 1).
+TEST_F(ImageTest, HeaderClaimingAHugeImageIsRefusedBeforeAllocating) {
+  const std::string path =
+      std::string(SIMSLAM_SOURCE_DIR) + "/tests/data/fuzz/png/header_claims_100000x100000.png";
+  EXPECT_THAT(InputErrorMessage([&] { ReadImageRgb8(path); }),
+              HasSubstr(": image size 100000x100000 is beyond what simslam reads"));
+}
+
 }  // namespace
 }  // namespace simslam

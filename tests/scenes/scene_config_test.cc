@@ -207,14 +207,30 @@ TEST(SceneConfigTest, WrongTypeUnknownKeyAndBadValuesNameFileLineAndKey) {
   EXPECT_EQ(ErrorOfText("scene:\n  type: procedural\n  num_rooms: three\n"),
             "test.yaml:3: scene.num_rooms: expected an integer, got 'three'");
   EXPECT_EQ(ErrorOfText("scene:\n  type: procedural\n  total_area: .nan\n"),
-            "test.yaml:3: scene.total_area: must be finite");
-  EXPECT_EQ(ErrorOfText(RoomScene("  scale: 0\n")), "test.yaml:4: scene.scale: must be > 0");
+            "test.yaml:3: scene.total_area: nan is not a finite number in (0, 10000] m^2");
+  EXPECT_EQ(ErrorOfText(RoomScene("  scale: 0\n")), "test.yaml:4: scene.scale: 0 is outside (0, 10000]");
   EXPECT_EQ(ErrorOfText(RoomScene("  up_axis: x\n")),
             "test.yaml:4: scene.up_axis: must be auto, y or z, not 'x'");
   EXPECT_EQ(ErrorOfText(RoomScene("  offset: [1, 2]\n")),
             "test.yaml:4: scene.offset: expected a list of 3 numbers, got 2");
   EXPECT_EQ(ErrorOfText(RoomScene("  layout: office\n")), "test.yaml:4: scene.layout: unknown key");
-  EXPECT_EQ(ErrorOfText(RoomScene("  ambient: -1\n")), "test.yaml:4: scene.ambient: must be >= 0");
+  EXPECT_EQ(ErrorOfText(RoomScene("  ambient: -1\n")), "test.yaml:4: scene.ambient: -1 is outside [0, 1000]");
+}
+
+// Regression (issue 16): total_area >= 2^31 aborted inside procedural.cc, a
+// light or offset at 1e20 m in Embree; every number now has an upper bound.
+TEST(SceneConfigTest, UpperBoundsAreOneLineErrors) {
+  EXPECT_EQ(ErrorOfText("scene:\n  type: procedural\n  total_area: 2147483648\n"),
+            "test.yaml:3: scene.total_area: 2147483648 is outside (0, 10000] m^2");
+  EXPECT_EQ(ErrorOfText(RoomScene("  offset: [1e20, 0, 0]\n")),
+            "test.yaml:4: scene.offset: coordinates must be in [-1e+05, 1e+05] m");
+  EXPECT_EQ(ErrorOfText(RoomScene("  scale: 1e9\n")),
+            "test.yaml:4: scene.scale: 1000000000 is outside (0, 10000]");
+  const std::string head = std::string(kSmallProcedural) + "  lights:\n";
+  EXPECT_EQ(ErrorOfText(head + "    - type: point\n      position: [0, 0, 1e20]\n"),
+            "test.yaml:8: scene.lights[0].position: coordinates must be in [-1e+05, 1e+05] m");
+  EXPECT_EQ(ErrorOfText(head + "    - type: point\n      intensity: 1e300\n"),
+            "test.yaml:8: scene.lights[0].intensity: 1e+300 is outside [0, 1000000]");
 }
 
 TEST(SceneConfigTest, ProceduralRangeErrorsPointAtTheKey) {
@@ -234,7 +250,7 @@ TEST(SceneConfigTest, BadLightsNameTheLightAndKey) {
       ErrorOfText(head + "    - type: laser\n"),
       "test.yaml:7: scene.lights[0].type: unknown light type 'laser' (expected point, spot, area or sun)");
   EXPECT_EQ(ErrorOfText(head + "    - type: point\n    - type: point\n      intensity: -1\n"),
-            "test.yaml:9: scene.lights[1].intensity: must be >= 0");
+            "test.yaml:9: scene.lights[1].intensity: -1 is outside [0, 1000000]");
   EXPECT_EQ(ErrorOfText(head + "    - type: point\n      size: [1, 1]\n"),
             "test.yaml:8: scene.lights[0].size: only area lights have a size, not point");
   EXPECT_EQ(
@@ -245,7 +261,7 @@ TEST(SceneConfigTest, BadLightsNameTheLightAndKey) {
   EXPECT_EQ(ErrorOfText(head + "    - type: spot\n      direction: [0, 0, 0]\n"),
             "test.yaml:8: scene.lights[0].direction: must not be the zero vector");
   EXPECT_EQ(ErrorOfText(head + "    - type: area\n      size: [1, 0]\n"),
-            "test.yaml:8: scene.lights[0].size: width and height must be > 0");
+            "test.yaml:8: scene.lights[0].size: width and height must be in (0, 100] m");
   EXPECT_EQ(ErrorOfText(head + "    - type: point\n      colour: [1, 1, 1]\n"),
             "test.yaml:8: scene.lights[0].colour: unknown key (did you mean 'color'?)");
   EXPECT_EQ(ErrorOfText(std::string(kSmallProcedural) + "  lights: 3\n"),

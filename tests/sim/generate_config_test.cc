@@ -79,7 +79,7 @@ TEST(GenerateConfigTest, BadInputNamesFileLineAndKey) {
             "gen.yaml:1: missing required key 'trajectory'");
   std::string text = TestConfigText();
   text.replace(text.find("max_speed: 0.6"), 14, "max_speed: 0");
-  EXPECT_EQ(ErrorOf(text), "gen.yaml:10: trajectory.max_speed: must be > 0");
+  EXPECT_EQ(ErrorOf(text), "gen.yaml:10: trajectory.max_speed: 0 is outside (0, 100] m/s");
   EXPECT_EQ(ErrorOf(TestConfigText("pair: {iou_min: 0.7, iou_max: 0.2}\n")),
             "gen.yaml:18: pair.iou_max: need 0 <= iou_min <= iou_max <= 1");
   text = TestConfigText();

@@ -72,7 +72,7 @@ TEST(TrajectoryConfigTest, UnknownKeysAndBadValuesNameTheirLine) {
   EXPECT_THAT(ErrorOf([] {
                 Parse("trajectory:\n  type: waypoints\n  waypoints: [[0, 0, 1], [1, 0, 1]]\n  rate_hz: -3\n");
               }),
-              StartsWith("configs/x.yaml:4: trajectory.rate_hz: must be > 0"));
+              StartsWith("configs/x.yaml:4: trajectory.rate_hz: -3 is outside (0, 1000] Hz"));
   EXPECT_THAT(ErrorOf([] {
                 Parse(
                     "trajectory:\n  type: waypoints\n  waypoints: [[0, 0, 1], [1, 0, 1]]\n  motion:\n"
@@ -85,6 +85,23 @@ TEST(TrajectoryConfigTest, UnknownKeysAndBadValuesNameTheirLine) {
                 Parse("trajectory:\n  type: waypoints\n  waypoints: [[0, 0, 1], [1, 0, 1], [1, 0, 1]]\n");
               }),
               HasSubstr("trajectory: waypoints[2]: same point as waypoints[1]"));
+}
+
+// Regression (issue 16): rate_hz: 1e5 ran for minutes even with --frames 2,
+// a waypoint at 1e20 m aborted in an Embree assertion.
+TEST(TrajectoryConfigTest, UpperBoundsAreOneLineErrors) {
+  const std::string head = "trajectory:\n  type: waypoints\n  waypoints: [[0, 0, 1], [1, 0, 1]]\n";
+  EXPECT_EQ(ErrorOf([&] { Parse(head + "  rate_hz: 1e5\n"); }),
+            "configs/x.yaml:4: trajectory.rate_hz: 100000 is outside (0, 1000] Hz");
+  EXPECT_EQ(ErrorOf([&] { Parse(head + "  max_speed: 1e9\n"); }),
+            "configs/x.yaml:4: trajectory.max_speed: 1000000000 is outside (0, 100] m/s");
+  EXPECT_EQ(
+      ErrorOf([&] { Parse("trajectory:\n  type: waypoints\n  waypoints: [[0, 0, 1], [1e20, 0, 1]]\n"); }),
+      "configs/x.yaml:3: trajectory.waypoints[1]: coordinates must be finite and in [-1e+05, 1e+05] m");
+  EXPECT_EQ(ErrorOf([&] { Parse(head + "  motion: {model: handheld, shake_components: 1e6}\n"); }),
+            "configs/x.yaml:4: trajectory.motion.shake_components: 1000000 is outside [1, 64]");
+  EXPECT_EQ(ErrorOf([&] { Parse(head + "  start_time: 1e10\n"); }),
+            "configs/x.yaml:4: trajectory.start_time: 1e+10 is outside [0, 4000000000] s");
 }
 
 TEST(TrajectoryTest, PathThroughAWallNamesTheSegment) {

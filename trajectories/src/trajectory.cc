@@ -9,6 +9,7 @@
 #include <numbers>
 #include <optional>
 
+#include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/trajectories/spline.h"
 
@@ -336,6 +337,14 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
   if (options.type == TrajectoryType::kTum) {
     poses = ReadTumTrajectory(options.tum_path);
     if (poses.empty()) Fail(options.location, options.key + ".path", options.tum_path + " holds no poses");
+    for (size_t i = 0; i < poses.size(); ++i) {
+      const Eigen::Vector3d& p = poses[i].T_world_camera.translation();
+      if (p.cwiseAbs().maxCoeff() > kMaxWorldCoordinate) {
+        Fail(options.location, options.key + ".path",
+             options.tum_path + ": pose " + std::to_string(i + 1) +
+                 " has a coordinate outside [-1e+05, 1e+05] m (a camera that far cannot be rendered)");
+      }
+    }
     if (check) violation = CheckPoses(poses, checker, options.clearance);
   } else if (options.type == TrajectoryType::kTour) {
     // The motion model can cut a corner the planner left room for; the tour

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/trajectories/trajectory.h"
 
@@ -11,16 +12,27 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-double Positive(const ConfigNode& node, const std::string& key, double fallback) {
-  const double value = node.Get<double>(key, fallback);
-  if (!(value > 0.0) || !std::isfinite(value)) node[key].Fail("must be > 0");
-  return value;
+// Every number has a range (docs/trajectories.md); the bounds keep a typo
+// (rate_hz: 1e5, ms written as s) from running for minutes or overflowing.
+double InRange(const ConfigNode& node, const std::string& key, double fallback, NumberRange range,
+               const char* unit) {
+  return GetNumberInRange(node, key, fallback, range, unit);
 }
 
-double NonNegative(const ConfigNode& node, const std::string& key, double fallback) {
-  const double value = node.Get<double>(key, fallback);
-  if (!(value >= 0.0) || !std::isfinite(value)) node[key].Fail("must be >= 0");
-  return value;
+constexpr NumberRange kRateHz{0.0, 1000.0, true};
+constexpr NumberRange kDistanceM{0.0, 100.0, true};
+constexpr NumberRange kSmallLengthM{0.0, 10.0};
+constexpr NumberRange kAngularRateDeg{0.0, 3600.0, true};
+constexpr NumberRange kFrequencyHz{0.0, 100.0, true};
+constexpr NumberRange kSmallAngleDeg{0.0, 45.0};
+constexpr int kMaxWaypoints = 100000;
+
+Eigen::Vector3d WorldPoint(const ConfigNode& node) {
+  const Eigen::Vector3d p = node.As<Eigen::Vector3d>();
+  if (!p.allFinite() || p.cwiseAbs().maxCoeff() > kMaxWorldCoordinate) {
+    node.Fail("coordinates must be finite and in [-1e+05, 1e+05] m");
+  }
+  return p;
 }
 
 // A key that only means something for another type is a mistake worth naming.
@@ -30,8 +42,12 @@ void OnlyFor(const ConfigNode& node, const std::string& key, bool allowed, const
 
 std::vector<Eigen::Vector3d> PointList(const ConfigNode& list) {
   if (!list.IsSequence()) list.Fail("expected a list of [x, y, z] points");
+  if (list.size() > static_cast<size_t>(kMaxWaypoints)) {
+    list.Fail(std::to_string(list.size()) + " points is more than the " + std::to_string(kMaxWaypoints) +
+              " allowed");
+  }
   std::vector<Eigen::Vector3d> points;
-  for (size_t i = 0; i < list.size(); ++i) points.push_back(list[i].As<Eigen::Vector3d>());
+  for (size_t i = 0; i < list.size(); ++i) points.push_back(WorldPoint(list[i]));
   return points;
 }
 
@@ -47,23 +63,28 @@ void ParseMotion(const ConfigNode& node, TrajectoryOptions* options) {
                      "wobble_amplitude", "wobble_frequency"});
     DiffDriveOptions& robot = options->robot;
     robot.max_angular_speed =
-        kDegToRad * Positive(node, "max_angular_speed", robot.max_angular_speed / kDegToRad);
+        kDegToRad *
+        InRange(node, "max_angular_speed", robot.max_angular_speed / kDegToRad, kAngularRateDeg, "deg/s");
     robot.max_angular_acceleration =
-        kDegToRad * Positive(node, "max_angular_acceleration", robot.max_angular_acceleration / kDegToRad);
-    robot.look_ahead = Positive(node, "pursuit_distance", robot.look_ahead);
+        kDegToRad * InRange(node, "max_angular_acceleration", robot.max_angular_acceleration / kDegToRad,
+                            {0.0, 36000.0, true}, "deg/s^2");
+    robot.look_ahead = InRange(node, "pursuit_distance", robot.look_ahead, kDistanceM, "m");
     options->wobble_amplitude =
-        kDegToRad * NonNegative(node, "wobble_amplitude", options->wobble_amplitude / kDegToRad);
-    options->wobble_frequency_hz = Positive(node, "wobble_frequency", options->wobble_frequency_hz);
+        kDegToRad *
+        InRange(node, "wobble_amplitude", options->wobble_amplitude / kDegToRad, kSmallAngleDeg, "deg");
+    options->wobble_frequency_hz =
+        InRange(node, "wobble_frequency", options->wobble_frequency_hz, kFrequencyHz, "Hz");
   } else if (model == "handheld") {
     options->motion = MotionModel::kHandheld;
     node.ExpectKeys({"model", "shake_translation", "shake_rotation", "shake_cutoff", "shake_components"});
     ShakeOptions& shake = options->shake;
-    shake.translation_amplitude = NonNegative(node, "shake_translation", shake.translation_amplitude);
+    shake.translation_amplitude =
+        InRange(node, "shake_translation", shake.translation_amplitude, {0.0, 1.0}, "m");
     shake.rotation_amplitude =
-        kDegToRad * NonNegative(node, "shake_rotation", shake.rotation_amplitude / kDegToRad);
-    shake.cutoff_hz = Positive(node, "shake_cutoff", shake.cutoff_hz);
-    shake.components = node.Get<int>("shake_components", shake.components);
-    if (shake.components < 1) node["shake_components"].Fail("must be >= 1");
+        kDegToRad *
+        InRange(node, "shake_rotation", shake.rotation_amplitude / kDegToRad, kSmallAngleDeg, "deg");
+    shake.cutoff_hz = InRange(node, "shake_cutoff", shake.cutoff_hz, kFrequencyHz, "Hz");
+    shake.components = static_cast<int>(GetIntegerInRange(node, "shake_components", shake.components, 1, 64));
   } else {
     node["model"].Fail("unknown motion model '" + model + "' (free, robot, handheld)");
   }
@@ -72,11 +93,11 @@ void ParseMotion(const ConfigNode& node, TrajectoryOptions* options) {
 void ParseTour(const ConfigNode& node, TourOptions* tour) {
   node.ExpectKeys({"start_room", "max_rooms", "close_loop", "margin", "resolution"});
   tour->start_room = node.Get<std::string>("start_room", tour->start_room);
-  tour->max_rooms = node.Get<int>("max_rooms", tour->max_rooms);
-  if (tour->max_rooms < 0) node["max_rooms"].Fail("must be >= 0 (0 = all rooms)");
+  tour->max_rooms = static_cast<int>(GetIntegerInRange(node, "max_rooms", tour->max_rooms, 0, 1000));
   tour->close_loop = node.Get<bool>("close_loop", tour->close_loop);
-  tour->margin = NonNegative(node, "margin", tour->margin);
-  tour->resolution = Positive(node, "resolution", tour->resolution);
+  tour->margin = InRange(node, "margin", tour->margin, kSmallLengthM, "m");
+  // The planning grid's cell: finer than 1 cm costs memory, coarser than 1 m misses doors.
+  tour->resolution = InRange(node, "resolution", tour->resolution, {0.01, 1.0}, "m");
 }
 
 }  // namespace
@@ -106,15 +127,18 @@ TrajectoryOptions ParseTrajectoryOptions(const ConfigNode& node) {
   OnlyFor(node, "path", options.type == TrajectoryType::kTum, "type: tum");
   OnlyFor(node, "tour", options.type == TrajectoryType::kTour, "type: tour");
 
-  options.rate_hz = Positive(node, "rate_hz", options.rate_hz);
-  options.start_time_s = NonNegative(node, "start_time", options.start_time_s);
+  options.rate_hz = InRange(node, "rate_hz", options.rate_hz, kRateHz, "Hz");
+  // Stamps stay far below int64 nanoseconds' 9.2e9 s with any trajectory length.
+  options.start_time_s = InRange(node, "start_time", options.start_time_s, {0.0, 4e9}, "s");
   options.seed = node.Get<uint64_t>("seed", options.seed);
-  options.clearance = NonNegative(node, "clearance", options.clearance);
-  options.max_speed = Positive(node, "max_speed", options.max_speed);
-  options.max_acceleration = Positive(node, "max_acceleration", options.max_acceleration);
-  options.camera_height = Positive(node, "camera_height", options.camera_height);
-  options.look_ahead = Positive(node, "look_ahead", options.look_ahead);
-  options.max_yaw_rate = kDegToRad * Positive(node, "max_yaw_rate", options.max_yaw_rate / kDegToRad);
+  options.clearance = InRange(node, "clearance", options.clearance, kSmallLengthM, "m");
+  options.max_speed = InRange(node, "max_speed", options.max_speed, kDistanceM, "m/s");
+  options.max_acceleration =
+      InRange(node, "max_acceleration", options.max_acceleration, {0.0, 1000.0, true}, "m/s^2");
+  options.camera_height = InRange(node, "camera_height", options.camera_height, kDistanceM, "m");
+  options.look_ahead = InRange(node, "look_ahead", options.look_ahead, kDistanceM, "m");
+  options.max_yaw_rate =
+      kDegToRad * InRange(node, "max_yaw_rate", options.max_yaw_rate / kDegToRad, kAngularRateDeg, "deg/s");
   if (node.Has("motion")) ParseMotion(node["motion"], &options);
 
   if (waypoints) {
@@ -149,7 +173,7 @@ TrajectoryOptions ParseTrajectoryOptions(const ConfigNode& node) {
                      std::to_string(options.look_at.size()));
       }
     } else {
-      options.look_at = {targets.As<Eigen::Vector3d>()};
+      options.look_at = {WorldPoint(targets)};
     }
   } else if (orientation == "keyed") {
     options.orientation = OrientationMode::kKeyed;

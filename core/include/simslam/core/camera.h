@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,12 @@ enum class DistortionModel {
 const char* DistortionModelName(DistortionModel model);
 // Parses "none" | "radtan" | "equidistant"; std::nullopt for anything else.
 std::optional<DistortionModel> ParseDistortionModel(const std::string& name);
+
+// Upper bounds of a camera's image, checked by CameraModel::IsValid: each
+// frame's buffers (supersampled RGB, depth, range, normals, ids) take ~100
+// bytes a pixel, so 4096x4096 is ~1.7 GB of frame memory; 8000x8000 was 6.5 GB.
+inline constexpr int kMaxCameraSide = 16384;
+inline constexpr int64_t kMaxCameraPixels = int64_t{4096} * 4096;
 
 struct CameraModel {
   int width = 640;    // image width in pixels

@@ -72,4 +72,32 @@ class ConfigNode {
   int line_ = 0;  // 1-based; 0 when unknown
 };
 
+// The largest world coordinate (metres) simslam places a camera, waypoint or
+// mesh at: a building is ~1e2 m, a city 1e4 m; float meshes and Embree's
+// single-precision rays lose centimetres past ~1e5 m and assert near 1e20.
+inline constexpr double kMaxWorldCoordinate = 1e5;
+
+// An allowed interval for a number from a config or the command line, e.g.
+// {0, 1000, true} = (0, 1000]. Every numeric key has one (docs/configs.md).
+struct NumberRange {
+  double min = 0.0;
+  double max = 0.0;
+  bool min_open = false;  // min itself is not allowed
+  bool max_open = false;  // max itself is not allowed
+
+  bool Contains(double value) const;  // false for NaN and infinities
+  std::string ToString() const;       // "(0, 1000]"
+};
+
+// "VALUE is outside RANGE[ UNIT]": the message for a number out of range.
+std::string OutOfRangeMessage(double value, const NumberRange& range, const std::string& unit = "");
+
+// A finite number in `range`, or `fallback` when the key is absent; otherwise
+// InputError "file:line: key.path: 1e+05 is outside (0, 1000] Hz".
+double GetNumberInRange(const ConfigNode& node, const std::string& key, double fallback,
+                        const NumberRange& range, const std::string& unit = "");
+// The same for an integer key in [min, max].
+int64_t GetIntegerInRange(const ConfigNode& node, const std::string& key, int64_t fallback, int64_t min,
+                          int64_t max, const std::string& unit = "");
+
 }  // namespace simslam

@@ -84,8 +84,9 @@ struct PairOptions {
 };
 
 struct GenerateConfig {
-  std::string path;         // the config file
-  std::string text;         // its bytes: hashed into the dataset state, copied into the manifest
+  std::string path;  // the config file
+  std::string text;  // its bytes (+ named scene/trajectory files as comments): hashed into the dataset state,
+                     // copied into the manifest
   uint64_t scene_seed = 1;  // procedural scene seed (after --seed); unused for mesh-file scenes
   bool scene_procedural = false;
 
