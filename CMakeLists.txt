@@ -65,6 +65,7 @@ add_subdirectory(explore)
 add_subdirectory(eval)
 add_subdirectory(sim)
 add_subdirectory(suite)
+add_subdirectory(dataset)
 add_subdirectory(tools)
 include(cmake/CheckWalls.cmake)
 
