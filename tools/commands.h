@@ -14,5 +14,8 @@ void RegisterSlamCommand(CLI::App& app);
 void RegisterDepthCommand(CLI::App& app);
 void RegisterExploreCommand(CLI::App& app);
 void RegisterSuiteCommand(CLI::App& app);
+void RegisterInfoCommand(CLI::App& app);
+void RegisterPreviewCommand(CLI::App& app);
+void RegisterExportCommand(CLI::App& app);
 
 }  // namespace simslam::cli
