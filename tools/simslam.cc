@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   simslam::cli::RegisterDepthCommand(app);
   simslam::cli::RegisterExploreCommand(app);
   simslam::cli::RegisterSuiteCommand(app);
+  simslam::cli::RegisterInfoCommand(app);
+  simslam::cli::RegisterPreviewCommand(app);
+  simslam::cli::RegisterExportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
