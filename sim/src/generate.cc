@@ -20,6 +20,7 @@
 
 #include "dataset_io.h"
 #include "pair.h"
+#include "set_plan.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/hash.h"
@@ -40,14 +41,12 @@ using Json = nlohmann::ordered_json;
 // Rng streams of a set's seed, one per consumer, so adding one changes no other.
 constexpr uint64_t kRenderStream = 1;
 constexpr uint64_t kSurfaceStream = 2;
-constexpr uint64_t kPairStream = 3;
 constexpr uint64_t kSequenceStream = 100;   // + sequence index within the set
 constexpr uint64_t kDepthSensorStream = 1;  // of a sequence's seed
 constexpr uint64_t kRgbSensorStream = 2;
 // Frames in flight in the pipeline per worker thread: enough to keep the
 // encoders busy while the next frame renders, few enough to bound memory.
 constexpr int kTokensPerThread = 2;
-const char* const kSequenceNames[] = {"first", "second"};
 
 std::string Join(const std::string& dir, const std::string& name) { return (fs::path(dir) / name).string(); }
 
@@ -84,11 +83,8 @@ ImageF32 RangeFromDepth(const ImageU16& depth, const RayTable& rays) {
   return range;
 }
 
-struct SceneData {
-  Scene scene;
-  std::unique_ptr<CollisionChecker> checker;
-  double floor_z = 0.0;
-};
+// The scene, its checker and floor height of the set being generated.
+using SceneData = SetPlan;
 
 struct Sequence {
   std::string dir;
@@ -586,27 +582,13 @@ void FinalizePair(Run& run, const SceneData& scene, const std::string& dir,
 void RunSet(Run& run, const std::string& dir, uint64_t set_seed, uint64_t scene_seed,
             uint64_t trajectory_seed) {
   const GenerateConfig& config = run.config;
-  SceneData scene;
-  scene.scene = BuildScene(config, scene_seed);
-  scene.checker = std::make_unique<CollisionChecker>(scene.scene);
-  TrajectoryOptions trajectory = config.trajectory;
-  trajectory.seed = trajectory_seed;
-
-  std::vector<std::vector<StampedPose>> poses;
-  PairChoice choice;
-  if (config.pair.enabled) {
-    choice = ChoosePair(config, trajectory, scene.scene, *scene.checker,
-                        Rng(set_seed).Fork(kPairStream).NextU64());
-    poses = {choice.first, choice.second};
-  } else {
-    std::vector<StampedPose> p = GenerateTrajectory(trajectory, scene.scene, *scene.checker);
-    if (config.max_frames > 0 && p.size() > static_cast<size_t>(config.max_frames)) {
-      p.resize(static_cast<size_t>(config.max_frames));
-    }
-    poses = {std::move(p)};
+  SceneData scene = PlanSet(config, set_seed, scene_seed, trajectory_seed);
+  for (const std::string& note : scene.cut_notes) {
+    std::fprintf(stderr, "simslam: note: %s: %s\n", dir.c_str(), note.c_str());
   }
-  const Eigen::Vector3d start = poses[0].front().T_world_camera.translation();
-  scene.floor_z = scene.checker->FloorHeight(start).value_or(scene.scene.Bounds().min.z());
+  const TrajectoryOptions& trajectory = scene.trajectory;
+  std::vector<std::vector<StampedPose>> poses = std::move(scene.poses);
+  const PairChoice& choice = scene.choice;
 
   std::vector<std::unique_ptr<Sequence>> seqs;
   for (size_t k = 0; k < poses.size(); ++k) {
@@ -670,6 +652,21 @@ bool VerifyManifest(const std::string& dir) {
   return true;
 }
 
+// True when a sequence under `dir` committed a frame (its marker exists):
+// only then does a folder hold work a different config must not mix with.
+bool HasFrameMarkers(const std::string& dir) {
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const fs::path& p = it->path();
+    if (p.parent_path().filename() == "frames" && p.parent_path().parent_path().filename() == kWorkDir &&
+        it->is_regular_file(ec)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 // Refuses folders per the rules in generate.h; returns true when a complete
 // dataset verified and there is nothing to do.
 bool PrepareFolder(const GenerateConfig& config, const GenerateOptions& options) {
@@ -690,11 +687,17 @@ bool PrepareFolder(const GenerateConfig& config, const GenerateOptions& options)
   }
   if (options.force) {
     CleanFolder(dir);
+  } else if (state == FolderState::kInProgress && ReadFileBytes(state_path) != expected_text &&
+             !HasFrameMarkers(dir)) {
+    // A run that stopped before its first frame (a bad config, a trajectory
+    // that could not be planned) left only its state: nothing to keep.
+    CleanFolder(dir);
   } else if (state == FolderState::kComplete || state == FolderState::kInProgress) {
     if (ReadFileBytes(state_path) != expected_text) {
       throw InputError(dir +
-                       ": was generated from a different config, seed, frame count or version "
-                       "(use --force to start over)");
+                       ": holds frames generated from a different config, seed, frame count or version "
+                       "(rerun that config with --resume to finish it, use --force to delete its frames and "
+                       "start over, or choose another --out)");
     }
     if (state == FolderState::kComplete && !options.resume && !options.merge) {
       throw InputError(dir +
@@ -762,6 +765,9 @@ GenerateSummary Generate(const GenerateConfig& config, const GenerateOptions& op
   run.layout = FrameLayout::From(config);
   run.rays = RayTable::Build(config.camera);
   run.shard_only = options.shard_count > 1;
+  std::error_code ec;
+  const bool existed = fs::exists(options.out_dir, ec);
+  const bool was_fresh = ClassifyFolder(options.out_dir) == FolderState::kFresh;
   if (PrepareFolder(config, options)) {
     run.summary.status = GenerateSummary::Status::kComplete;
     run.summary.wall_s = Seconds(Clock::now() - start);
@@ -769,10 +775,24 @@ GenerateSummary Generate(const GenerateConfig& config, const GenerateOptions& op
   }
 
   const int sets = std::max(1, config.sets);
-  for (int k = 0; k < sets && !run.stopped; ++k) {
-    const std::string dir = config.sets > 0 ? Join(options.out_dir, SetName(k)) : options.out_dir;
-    const auto offset = static_cast<uint64_t>(k);
-    RunSet(run, dir, config.seed + offset, config.scene_seed + offset, config.trajectory.seed + offset);
+  try {
+    for (int k = 0; k < sets && !run.stopped; ++k) {
+      const std::string dir = config.sets > 0 ? Join(options.out_dir, SetName(k)) : options.out_dir;
+      const auto offset = static_cast<uint64_t>(k);
+      RunSet(run, dir, config.seed + offset, config.scene_seed + offset, config.trajectory.seed + offset);
+    }
+  } catch (...) {
+    // A single run that failed before its first frame leaves the folder as
+    // it found it, so the fixed config runs without --force. Shards share
+    // the folder with other processes and leave it to them.
+    if (was_fresh && options.shard_count == 1 && !options.merge && !HasFrameMarkers(options.out_dir)) {
+      if (existed) {
+        CleanFolder(options.out_dir);
+      } else {
+        fs::remove_all(options.out_dir, ec);
+      }
+    }
+    throw;
   }
   if (run.stopped) {
     run.summary.status = GenerateSummary::Status::kStopped;
@@ -787,7 +807,6 @@ GenerateSummary Generate(const GenerateConfig& config, const GenerateOptions& op
         shard.dump(1) + "\n");
     run.summary.status = GenerateSummary::Status::kShardDone;
   } else {
-    std::error_code ec;
     fs::remove_all(Join(Join(options.out_dir, kWorkDir), "shards"), ec);  // a merged run equals a single one
     if (config.sets > 0) {
       Json manifest;

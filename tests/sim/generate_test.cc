@@ -365,7 +365,7 @@ TEST_F(GenerateTest, FoldersThatAreNotThisDatasetAreRefused) {
   GenerateOptions resume = QuietOptions(*reference_);
   resume.resume = true;
   EXPECT_THAT(InputErrorOf([&] { Generate(LoadGenerateConfig(*config_path_, other_seed), resume); }),
-              HasSubstr("was generated from a different config"));
+              HasSubstr("holds frames generated from a different config"));
   // A complete dataset resumed verifies and renders nothing.
   const GenerateSummary verified = Generate(*config_, resume);
   EXPECT_EQ(verified.status, GenerateSummary::Status::kComplete);
