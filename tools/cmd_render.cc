@@ -1,6 +1,7 @@
 // `simslam render SCENE --pose "x y z qx qy qz qw" --out DIR`: one frame of a
 // scene from a T_world_camera pose, written as rgb.png, depth.png (TUM x5000),
-// range.exr, normal.exr and instance.png; with --shutter blur|rolling and
+// range.exr, normals.exr and instance.png (the names of generate's
+// channel folders); with --shutter blur|rolling and
 // --pose-end, the RGB of a camera moving over the shutter interval.
 // Everything is rendered before anything is written, and files go to a
 // temporary folder first, so bad input or a failed write leaves DIR as it was.
@@ -47,7 +48,7 @@ void WriteOutputs(const Frame& frame, const std::filesystem::path& out_dir) {
   namespace fs = std::filesystem;
   const fs::path temp_dir =
       out_dir.parent_path() / ("." + out_dir.filename().string() + ".tmp" + std::to_string(::getpid()));
-  const char* const kNames[] = {"rgb.png", "depth.png", "range.exr", "normal.exr", "instance.png"};
+  const char* const kNames[] = {"rgb.png", "depth.png", "range.exr", "normals.exr", "instance.png"};
   std::error_code ec;
   try {
     fs::create_directories(temp_dir, ec);
@@ -55,7 +56,7 @@ void WriteOutputs(const Frame& frame, const std::filesystem::path& out_dir) {
     WriteImage((temp_dir / "rgb.png").string(), frame.rgb);
     WriteImage((temp_dir / "depth.png").string(), EncodeDepth(frame.depth_z));
     WriteImage((temp_dir / "range.exr").string(), frame.range);
-    WriteImage((temp_dir / "normal.exr").string(), frame.normal);
+    WriteImage((temp_dir / "normals.exr").string(), frame.normal);
     WriteImage((temp_dir / "instance.png").string(), frame.instance);
     fs::create_directories(out_dir, ec);
     if (ec) throw InputError(out_dir.string() + ": cannot create directory: " + ec.message());
@@ -76,7 +77,8 @@ void RegisterRenderCommand(CLI::App& app) {
   auto* cmd =
       app.add_subcommand("render", "Render one frame (RGB, depth, range, normals, instance ids) of a scene");
   struct Args {
-    std::string input, pose, pose_end, out, camera, renderer = "embree", preset = "quality";
+    std::string input, pose, pose_end, out, camera, renderer = "embree";
+    std::string preset = "fast";  // generate's default (RenderOptions in generate_config.h)
     std::string shutter = "global";
     int shutter_samples = 8;
   };
@@ -90,7 +92,8 @@ void RegisterRenderCommand(CLI::App& app) {
                   "\"W H fx fy cx cy\" pinhole intrinsics (default 640x480, TUM fr1)");
   cmd->add_option("--renderer", args->renderer, "embree (ray tracer) or osmesa (rasterizer)")
       ->check(CLI::IsMember({"embree", "osmesa"}));
-  cmd->add_option("--preset", args->preset, "fast or quality")->check(CLI::IsMember({"fast", "quality"}));
+  cmd->add_option("--preset", args->preset, "fast (default, as generate) or quality")
+      ->check(CLI::IsMember({"fast", "quality"}));
   cmd->add_option("--shutter", args->shutter,
                   "global (default), blur (exposure from --pose to --pose-end) or rolling (first row at "
                   "--pose, last row at --pose-end); ground truth is global-shutter at mid-interval")
@@ -147,7 +150,7 @@ void RegisterRenderCommand(CLI::App& app) {
     }
     WriteOutputs(frame, out_dir);
     std::printf(
-        "rendered '%s' %dx%d with %s (%s) in %.2f s; wrote %s/{rgb.png,depth.png,range.exr,normal.exr,"
+        "rendered '%s' %dx%d with %s (%s) in %.2f s; wrote %s/{rgb.png,depth.png,range.exr,normals.exr,"
         "instance.png}\n",
         scene.name.c_str(), camera.width, camera.height, renderer->name().c_str(), options.preset.c_str(),
         seconds, out_dir.string().c_str());

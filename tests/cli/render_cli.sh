@@ -14,13 +14,20 @@ for backend in embree osmesa; do
   out="$tmp/$backend"
   "$simslam" render default --pose "$pose" --camera "$camera" --renderer "$backend" --preset fast --out "$out" \
     >"$tmp/stdout" 2>"$tmp/stderr" || fail "$backend: exit $?: $(cat "$tmp/stderr")"
-  for f in rgb.png depth.png range.exr normal.exr instance.png; do
+  for f in rgb.png depth.png range.exr normals.exr instance.png; do
     [ -s "$out/$f" ] || fail "$backend: $f missing"
   done
   iinfo "$out/rgb.png" | grep -Eq "80 x +60, 3 channel, uint8" || fail "$backend: rgb.png: $(iinfo "$out/rgb.png")"
   iinfo "$out/depth.png" | grep -Eq "80 x +60, 1 channel, uint16" || fail "$backend: depth.png: $(iinfo "$out/depth.png")"
   iinfo "$out/range.exr" | grep -Eq "80 x +60, 1 channel, float" || fail "$backend: range.exr: $(iinfo "$out/range.exr")"
 done
+
+# render and generate share the default preset (fast) and the channel names
+# (normals, as generate's normals/ folder).
+"$simslam" render default --pose "$pose" --camera "$camera" --out "$tmp/default_preset" >"$tmp/stdout" 2>&1 ||
+  fail "default preset: $(cat "$tmp/stdout")"
+grep -q "(fast)" "$tmp/stdout" || fail "default preset is not fast: $(cat "$tmp/stdout")"
+cmp -s "$tmp/embree/rgb.png" "$tmp/default_preset/rgb.png" || fail "default preset differs from --preset fast"
 
 # The two renderers' depth PNGs agree: mean absolute difference below
 # kMaxMeanDepthDiff = 5 units (1 mm at x5000), edges included.
