@@ -41,7 +41,7 @@ echo
 echo "demo outputs in $(cd "$out" && pwd):"
 echo "  scene.ply              the default scene (open in MeshLab, CloudCompare, Open3D)"
 echo "  scene_obj/scene.obj    the same with textures (OBJ + MTL + PNG)"
-echo "  render/viewN/          rgb.png, depth.png (16-bit, x5000), range.exr, normal.exr, instance.png"
+echo "  render/viewN/          rgb.png, depth.png (16-bit, x5000), range.exr, normals.exr, instance.png"
 echo "  render_osmesa/viewN/   the same views from the rasterizer"
 echo "  pair/first, pair/second  TUM RGB-D sequences (rgb/, depth/, groundtruth.txt, calibration.yaml, gt_cloud.ply, ...)"
 echo "  pair/pair.json         overlap IoU, trajectory lengths, point counts; gt_cloud_merged.ply, gt_grid_merged.pgm"
