@@ -45,6 +45,7 @@ if(TARGET simslam_suite)
   simslam_test_module(suite)
 endif()
 add_subdirectory(cli)
+add_subdirectory(slurm)  # make test-slurm's proof as a ctest (label slurm)
 # libFuzzer targets of fuzz/, 20 s each in their own clang build of the
 # readers (docs/fuzzing.md); skipped where clang is missing.
 add_test(NAME fuzz.readers COMMAND bash ${PROJECT_SOURCE_DIR}/tools/fuzz.sh ${CMAKE_BINARY_DIR}/fuzz 20 2)
