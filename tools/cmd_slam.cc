@@ -1,7 +1,10 @@
 // `simslam slam SEQ_DIR --out RUN_DIR`: the integrated RGB-D SLAM over a
 // TUM-layout sequence, writing the run folder `simslam eval run` scores.
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <numbers>
 #include <string>
 
 #include "commands.h"
@@ -12,6 +15,39 @@
 #include "simslam/slam/run_slam.h"
 
 namespace simslam::cli {
+
+namespace {
+
+void PrintSession(const std::string& out_dir, const RunSlamResult& r) {
+  const SlamSummary& s = r.summary;
+  std::printf(
+      "%s: %d frames, %d tracked (%.1f %%), %d skipped, %zu keyframes, %d segment(s), "
+      "%d relocalisation(s), loops %d accepted of %d verified, %d map points\n",
+      out_dir.c_str(), s.frames, s.tracked_frames, s.frames ? 100.0 * s.tracked_frames / s.frames : 0.0,
+      r.skipped_frames, s.keyframes.size(), s.segments, s.relocalizations, s.loops_accepted, s.loops_detected,
+      s.map_points);
+  if (!s.lost_reason.empty())
+    std::printf("%s: %d of %d frames not tracked: %s\n", out_dir.c_str(), s.frames - s.tracked_frames,
+                s.frames, s.lost_reason.c_str());
+  std::printf("tracking: median %.1f ms, p95 %.1f ms per frame\n", r.tracking_median_ms, r.tracking_p95_ms);
+}
+
+void PrintMerge(const std::string& out_dir, const MergeResult& m) {
+  if (!m.merged) {
+    std::printf("%s: sessions not merged: %s\n", out_dir.c_str(), m.reason.c_str());
+    return;
+  }
+  const Eigen::Vector3d t = m.T_first_second.translation();
+  std::printf(
+      "%s: sessions merged by %zu consistent place matches (%d verified of %d candidates); T_first_second "
+      "t = (%.3f, %.3f, %.3f) m, rotation %.2f deg; merged map in %s/merged\n",
+      out_dir.c_str(), m.consistent.size(), m.verified, m.candidates, t.x(), t.y(), t.z(),
+      m.T_first_second.quaternion().angularDistance(Eigen::Quaterniond::Identity()) * 180.0 /
+          std::numbers::pi,
+      out_dir.c_str());
+}
+
+}  // namespace
 
 void RegisterSlamCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
@@ -41,6 +77,10 @@ void RegisterSlamCommand(CLI::App& app) {
                   "depth PNG units per metre without calibration.yaml (default 5000, TUM's)");
   cmd->add_option("--frames", args->options.max_frames, "process only the first N frames");
   cmd->add_flag("--force", args->options.force, "write into a non-empty folder that is not a SLAM run");
+  cmd->add_option("--prior-map", args->options.prior_map,
+                  "a finished run folder to register this session against (its session_map.bin); "
+                  "writes RUN_DIR/merged/ in its frame");
+slower)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress bar or warnings on stderr");
   cmd->add_flag("--verbose,-v", args->options.verbose,
                 "one line per frame: tracking state, features, inliers");
@@ -54,24 +94,41 @@ void RegisterSlamCommand(CLI::App& app) {
     if (!(o.depth_scale > 0.0)) throw InputError("--depth-scale: must be > 0");
     if (!o.config_path.empty()) o.slam = ParseSlamOptions(ConfigNode::LoadFile(o.config_path));
     o.progress = !args->quiet;
-    // A pair or a set of pairs runs every sequence into the same relative
-    // folder under RUN_DIR.
+    // A pair (first/ and second/) runs both sessions and merges them; a set
+    // of pairs runs each pair; other sequences run one by one, each into the
+    // same relative folder under RUN_DIR.
     std::vector<std::string> sequences = FindSequenceFolders(o.seq_dir);
     if (sequences.empty()) sequences = {""};  // RunSlam says what is missing
     const std::string seq_root = o.seq_dir, out_root = o.out_dir;
+    auto join = [](const std::string& root, const std::string& relative) {
+      return relative.empty() ? root : root + "/" + relative;
+    };
+    std::vector<std::string> pairs;  // relative pair folders
     for (const std::string& relative : sequences) {
-      o.seq_dir = relative.empty() ? seq_root : seq_root + "/" + relative;
-      o.out_dir = relative.empty() ? out_root : out_root + "/" + relative;
+      const std::filesystem::path p(relative);
+      if (p.filename() == "first" && std::find(sequences.begin(), sequences.end(),
+                                               (p.parent_path() / "second").string()) != sequences.end())
+        pairs.push_back(p.parent_path().string());
+    }
+    for (const std::string& pair : pairs) {
+      o.seq_dir = join(seq_root, pair);
+      o.out_dir = join(out_root, pair);
+      const RunPairResult r = RunSlamPair(o);
+      PrintSession(o.out_dir + "/first", r.first);
+      PrintSession(o.out_dir + "/second", r.second);
+      PrintMerge(o.out_dir, r.merge);
+    }
+    for (const std::string& relative : sequences) {
+      const std::filesystem::path p(relative);
+      const std::string parent = p.parent_path().string();
+      if ((p.filename() == "first" || p.filename() == "second") &&
+          std::find(pairs.begin(), pairs.end(), parent) != pairs.end())
+        continue;
+      o.seq_dir = join(seq_root, relative);
+      o.out_dir = join(out_root, relative);
       const RunSlamResult r = RunSlam(o);
-      const SlamSummary& s = r.summary;
-      std::printf(
-          "%s: %d frames, %d tracked (%.1f %%), %d skipped, %zu keyframes, %d segment(s), "
-          "%d relocalisation(s), loops %d accepted of %d verified, %d map points\n",
-          o.out_dir.c_str(), s.frames, s.tracked_frames, s.frames ? 100.0 * s.tracked_frames / s.frames : 0.0,
-          r.skipped_frames, s.keyframes.size(), s.segments, s.relocalizations, s.loops_accepted,
-          s.loops_detected, s.map_points);
-      std::printf("tracking: median %.1f ms, p95 %.1f ms per frame\n", r.tracking_median_ms,
-                  r.tracking_p95_ms);
+      PrintSession(o.out_dir, r);
+      if (r.prior_merge) PrintMerge(o.out_dir, *r.prior_merge);
     }
   });
 }

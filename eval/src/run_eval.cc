@@ -98,7 +98,77 @@ std::string DisplayName(const std::string& dir) {
   return name.empty() ? dir : name;
 }
 
+// run.json of a run folder: null when absent, discarded when not JSON.
+nlohmann::json ReadRunJson(const std::string& run_dir) {
+  const fs::path path = fs::path(run_dir) / "run.json";
+  if (!IsFile(path)) return nullptr;
+  return nlohmann::json::parse(ReadFileBytes(path.string()), nullptr, /*allow_exceptions=*/false);
+}
+
+// A run that tracked no frame is scored, not refused: 0 % tracked, no
+// trajectory or map metric, and the SLAM's own reason when it gave one.
+RunEvalResult NothingTracked(const std::string& seq_dir, const std::string& run_dir,
+                             const nlohmann::json& run_json) {
+  const fs::path seq(seq_dir);
+  const size_t gt_poses = ReadTrajectory((seq / "groundtruth.txt").string()).poses.size();
+  std::string reason;
+  if (run_json.is_object() && run_json.contains("lost_reason") && run_json["lost_reason"].is_string())
+    reason = run_json["lost_reason"].get<std::string>();
+  const std::string note = run_dir + "/trajectory.txt: no tracked frame" +
+                           (reason.empty() ? std::string(" (the run gives no reason)") : ": " + reason);
+  RunEvalResult result;
+  nlohmann::json& m = result.metrics;
+  m = {{"schema", kEvalJsonSchema},
+       {"kind", "run"},
+       {"sequence", seq_dir},
+       {"run", run_dir},
+       {"gt_poses", gt_poses},
+       {"est_poses", 0},
+       {"matched", 0},
+       {"tracked_fraction", 0.0},
+       {"run_reported_tracked_fraction", 0.0},
+       {"run_lost_reason", reason.empty() ? nlohmann::json() : nlohmann::json(reason)},
+       {"ate", nullptr},
+       {"rpe_trans", nullptr},
+       {"rpe_rot_deg", nullptr},
+       {"map", nullptr},
+       {"ame_nn", nullptr},
+       {"ame_nn_no_floor", nullptr},
+       {"view", nullptr},
+       {"ame_view", nullptr},
+       {"rme_view", nullptr},
+       {"depth", nullptr},
+       {"notes", {note}}};
+  ReportData& report = result.report;
+  report.sequence = seq_dir;
+  report.run = run_dir;
+  report.subtitle = DisplayName(run_dir) + " vs " + DisplayName(seq_dir) + ": 0 of " +
+                    std::to_string(gt_poses) + " frames tracked";
+  report.notes = {note};
+  ReportTable summary{"Summary", {{"quantity", "value"}}};
+  summary.rows.push_back({"frames tracked", "0 / " + std::to_string(gt_poses)});
+  summary.rows.push_back({"why", reason.empty() ? "-" : reason});
+  report.tables.push_back(summary);
+  return result;
+}
+
 }  // namespace
+
+void RequireCompleteRun(const std::string& run_dir) {
+  const fs::path run(run_dir);
+  if (IsFile(run / "run.json")) return;
+  bool ours = IsFile(run / "run.incomplete");
+  if (!ours && IsFile(run / "keyframes.txt"))
+    ours = ReadFileBytes((run / "keyframes.txt").string()).rfind("# simslam keyframes", 0) == 0;
+  if (ours)
+    throw InputError(run_dir +
+                     ": an incomplete SLAM run (no run.json: it was interrupted or ran out of disk); rerun "
+                     "`simslam slam` into it");
+}
+
+std::string MetricsJsonText(const nlohmann::json& metrics) {
+  return metrics.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
 
 bool RunEvalOptions::IsValid(std::string* why) const {
   if (!trajectory.IsValid(why) || !map.IsValid(why) || !view.IsValid(why) || !depth.IsValid(why))
@@ -160,10 +230,13 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   const fs::path seq(seq_dir);
   const fs::path run(run_dir);
   if (!IsDirectory(run)) throw InputError(run_dir + ": not a folder (expected the SLAM run's output folder)");
+  RequireCompleteRun(run_dir);
   if (!IsFile(run / "trajectory.txt"))
     throw InputError(run_dir + ": no trajectory.txt (expected the SLAM run's output folder)");
   if (!IsFile(seq / "groundtruth.txt"))
     throw InputError(seq_dir + ": no groundtruth.txt (expected a dataset folder, docs/eval.md)");
+  const nlohmann::json run_json = ReadRunJson(run_dir);
+  if (CountDataLines(run / "trajectory.txt") == 0) return NothingTracked(seq_dir, run_dir, run_json);
 
   std::vector<std::string> notes;
   const TrajectoryFile gt = ReadTrajectory((seq / "groundtruth.txt").string());
@@ -200,15 +273,14 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   const double tracked_fraction = static_cast<double>(traj.matched) / static_cast<double>(gt.poses.size());
   m["tracked_fraction"] = tracked_fraction;
   m["run_reported_tracked_fraction"] = nullptr;
-  if (IsFile(run / "run.json")) {
-    const nlohmann::json run_json = nlohmann::json::parse(ReadFileBytes((run / "run.json").string()), nullptr,
-                                                          /*allow_exceptions=*/false);
-    if (run_json.is_discarded()) {
-      notes.push_back(run_dir + "/run.json: not valid JSON; ignored");
-    } else if (run_json.is_object() && run_json.contains("tracked_fraction") &&
-               run_json["tracked_fraction"].is_number()) {
+  m["run_lost_reason"] = nullptr;
+  if (run_json.is_discarded()) {
+    notes.push_back(run_dir + "/run.json: not valid JSON; ignored");
+  } else if (run_json.is_object()) {
+    if (run_json.contains("tracked_fraction") && run_json["tracked_fraction"].is_number())
       m["run_reported_tracked_fraction"] = run_json["tracked_fraction"];
-    }
+    if (run_json.contains("lost_reason") && run_json["lost_reason"].is_string())
+      m["run_lost_reason"] = run_json["lost_reason"];
   }
   m["keyframes"] = IsFile(run / "keyframes.txt") ? nlohmann::json(CountDataLines(run / "keyframes.txt"))
                                                  : nlohmann::json();
@@ -466,6 +538,7 @@ RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir
   }
   for (const StampedPose& pose : est.poses)
     result.trajectory_aligned.push_back({pose.t_ns, S_gt_est.Apply(pose.T_world_camera)});
+  result.S_gt_est = S_gt_est;
   result.map_aligned = std::move(map);
   result.metrics = std::move(m);
   return result;
@@ -479,7 +552,7 @@ void WriteRunReport(const std::string& report_dir, const RunEvalResult& result) 
   PlyData map;
   map.positions = result.map_aligned;
   if (!map.positions.empty()) WritePly((dir / "map_aligned.ply").string(), map);
-  WriteFileAtomic((dir / "metrics.json").string(), result.metrics.dump(2) + "\n");
+  WriteFileAtomic((dir / "metrics.json").string(), MetricsJsonText(result.metrics));
   WriteFileAtomic((dir / "report.html").string(), RenderReportHtml(result.report));
 }
 

@@ -56,24 +56,109 @@ nlohmann::json StageJson(const std::vector<double>& ms) {
   return j;
 }
 
-// The output folder: new, empty, or an earlier SLAM run (run.json); anything
-// else needs --force so that nobody's files are mixed with ours.
-void PrepareOutput(const RunSlamOptions& options) {
+// JSON text of a document whose strings may hold paths that are not UTF-8
+// (a Linux path is any bytes): invalid bytes become U+FFFD instead of an
+// exception after all the work is done.
+std::string JsonText(const nlohmann::json& document) {
+  return document.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+// Everything a run writes, so that a rerun leaves nothing of the last one
+// that it does not write again.
+const char* const kRunOutputs[] = {"trajectory.txt", "keyframes.txt", "map.ply",         "grid.pgm",
+                                   "grid.yaml",      "timing.json",   "session_map.bin", "run.json"};
+
+// The output folder: new, empty, an earlier SLAM run (run.json) or an
+// interrupted one (run.incomplete); anything else needs --force so that
+// nobody's files are mixed with ours. Marks it incomplete, then clears the
+// last run's outputs (run.json first), so that from here until the end
+// the folder never looks complete.
+void PrepareOutput(const std::string& out_dir, bool force, const std::vector<std::string>& subfolders = {}) {
   std::error_code ec;
-  const fs::path out(options.out_dir);
+  const fs::path out(out_dir);
   if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec)) throw InputError(options.out_dir + ": exists and is not a folder");
-    if (!fs::is_empty(out, ec) && !fs::exists(out / "run.json", ec) && !options.force) {
-      throw InputError(options.out_dir +
-                       ": folder is not empty and holds no SLAM run (run.json); "
-                       "choose another --out or pass --force");
+    if (!fs::is_directory(out, ec)) throw InputError(out_dir + ": exists and is not a folder");
+    const bool ours = fs::exists(out / "run.json", ec) || fs::exists(out / kIncompleteMarkName, ec);
+    if (!ours && !force && !fs::is_empty(out, ec)) {
+      // The layout of a pair run from before run.json marked pairs: only the
+      // sessions' folders.
+      bool only_sessions = !subfolders.empty();
+      for (const fs::directory_entry& e : fs::directory_iterator(out, ec))
+        only_sessions =
+            only_sessions && e.is_directory() &&
+            std::find(subfolders.begin(), subfolders.end(), e.path().filename().string()) != subfolders.end();
+      if (!only_sessions) {
+        if (fs::exists(out / "trajectory.txt", ec))
+          throw InputError(out_dir +
+                           ": holds an incomplete SLAM run (trajectory.txt but no run.json: it was "
+                           "interrupted); pass --force to overwrite it, or choose another --out");
+        throw InputError(out_dir +
+                         ": folder is not empty and holds no SLAM run (run.json); "
+                         "choose another --out or pass --force");
+      }
     }
-    // run.json is the commit marker: it goes first so that an interrupted
-    // rewrite never looks complete.
-    fs::remove(out / "run.json", ec);
   }
   fs::create_directories(out, ec);
-  if (ec) throw InputError(options.out_dir + ": cannot create the folder: " + ec.message());
+  if (ec) throw InputError(out_dir + ": cannot create the folder: " + ec.message());
+  WriteFileAtomic((out / kIncompleteMarkName).string(),
+                  "simslam slam is writing this folder; without run.json beside this file the run is not "
+                  "complete (interrupted): rerun it\n");
+  fs::remove(out / "run.json", ec);
+  for (const char* name : kRunOutputs) fs::remove(out / name, ec);
+  fs::remove_all(out / "merged", ec);
+}
+
+// run.json, the completion mark, then the incomplete mark goes.
+void MarkComplete(const fs::path& out, const nlohmann::json& run) {
+  WriteFileAtomic((out / "run.json").string(), JsonText(run));
+  std::error_code ec;
+  fs::remove(out / kIncompleteMarkName, ec);
+}
+
+nlohmann::json PoseJson(const SE3d& T) {
+  const Eigen::Quaterniond& q = T.quaternion();
+  return {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+// run.json's account of a merge: the transform and its support, or why not.
+nlohmann::json MergeJson(const MergeResult& merge) {
+  nlohmann::json j;
+  j["merged"] = merge.merged;
+  j["reason"] = merge.merged ? nlohmann::json() : nlohmann::json(merge.reason);
+  j["T_first_second"] = merge.merged ? PoseJson(merge.T_first_second) : nlohmann::json();
+  j["T_first_second_format"] = "tx ty tz qx qy qz qw: maps the second session's frame into the first's";
+  j["queries"] = merge.queries;
+  j["candidates"] = merge.candidates;
+  j["verified"] = merge.verified;
+  nlohmann::json matches = nlohmann::json::array();
+  for (const InterSessionMatch& m : merge.consistent)
+    matches.push_back({{"first_keyframe", m.first_id},
+                       {"second_keyframe", m.second_id},
+                       {"place_score", m.place_score},
+                       {"pnp_inliers", m.pnp_inliers},
+                       {"icp_rms_m", m.icp_rms_m},
+                       {"icp_overlap", m.icp_overlap}});
+  j["matches"] = matches;
+  return j;
+}
+
+// DIR/merged/: the merged map and grid, both trajectories in the first
+// session's frame.
+void WriteMerged(const fs::path& dir, const SessionMap& first, const SessionMap& second,
+                 const std::vector<StampedPose>& trajectory_first,
+                 const std::vector<StampedPose>& trajectory_second, const MergeResult& merge,
+                 const DenseMapOptions& map_options) {
+  const fs::path merged = dir / "merged";
+  WriteTumTrajectory((merged / "trajectory_first.txt").string(),
+                     MoveTrajectory(trajectory_first, first, merge.T_first_keyframe_first),
+                     "simslam slam: the first session after the merge, T_first_camera");
+  WriteTumTrajectory((merged / "trajectory_second.txt").string(),
+                     MoveTrajectory(trajectory_second, second, merge.T_first_keyframe_second),
+                     "simslam slam: the second session after the merge, T_first_camera");
+  MergedMap map = BuildMergedMap(first, second, merge, map_options);
+  map.cloud.comments.push_back("simslam slam: the merged map of two sessions, in the first's frame");
+  WritePly((merged / "map.ply").string(), map.cloud);
+  if (map.grid.width > 0) WriteMapServerGrid((merged / "grid.yaml").string(), map.grid);
 }
 
 void WriteKeyframes(const std::string& path, const std::vector<SlamKeyframe>& keyframes) {
@@ -148,7 +233,25 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   // Before the output folder is touched: a bad model leaves nothing behind.
   const std::unique_ptr<DepthProvider> provider =
       CreateDepthProvider(DepthSourceName(options.depth), camera, options.depth_provider);
-  PrepareOutput(options);
+  std::optional<SessionMap> prior;
+  if (!options.prior_map.empty()) {
+    const fs::path prior_dir(options.prior_map);
+    if (!fs::is_regular_file(prior_dir / "run.json", ec))
+      throw InputError(options.prior_map + ": --prior-map: not a finished SLAM run (no run.json)");
+    if (!fs::is_regular_file(prior_dir / "session_map.bin", ec))
+      throw InputError(options.prior_map +
+                       ": --prior-map: no session_map.bin (a run of an older simslam); rerun `simslam slam` "
+                       "into it");
+    prior = ReadSessionMap((prior_dir / "session_map.bin").string());
+    const CameraModel& c = prior->camera;
+    if (c.width != camera.width || c.height != camera.height)
+      throw InputError(options.prior_map + ": --prior-map: its camera is " + std::to_string(c.width) + "x" +
+                       std::to_string(c.height) + ", this sequence's " + std::to_string(camera.width) + "x" +
+                       std::to_string(camera.height));
+    std::string why;
+    if (!options.merge.IsValid(&why)) throw InputError(why);
+  }
+  PrepareOutput(options.out_dir, options.force);
 
   RunSlamResult result;
   const double camera_height = calibration.camera_height_m.value_or(0.0);
@@ -160,6 +263,7 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
     slam_options.tracking.depth_sigma_growth = kMonoDepthSigmaGrowth;
   }
   SlamSystem slam(camera, slam_options, camera_height);
+  SessionRecorder recorder(camera, slam_options);
   std::vector<double> depth_ms;  // the provider's time per frame (the network's, for mono)
   {
     Progress progress("slam " + seq.filename().string(), static_cast<int>(frames.size()), options.progress);
@@ -200,6 +304,7 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
       depth_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - depth_start).count());
       const TrackResult tracked = slam.Track(frame.t_rgb_ns, rgb, depth);
+      if (tracked.keyframe) recorder.AddKeyframeFrame(frame.t_rgb_ns, rgb, depth);
       if (options.verbose) {
         std::printf("%.6f %-15s features %4d inliers %4d%s\n", NsToSeconds(frame.t_rgb_ns),
                     TrackingStateName(tracked.state), tracked.features, tracked.inliers,
@@ -243,7 +348,9 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   timing["loop_detection"] = StageJson(s.times.loop_detection);
   timing["optimization"] = StageJson(s.times.optimization);
   timing["peak_rss_mb"] = PeakRssMb();
-  WriteFileAtomic((out / "timing.json").string(), timing.dump(2) + "\n");
+  WriteFileAtomic((out / "timing.json").string(), JsonText(timing));
+  result.session = recorder.Finish(s.keyframes, floor_z);
+  WriteSessionMap((out / "session_map.bin").string(), result.session);
 
   nlohmann::json run;
   run["schema"] = "simslam.slam/1";
@@ -275,8 +382,62 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   run["loops_accepted"] = s.loops_accepted;
   run["map_points"] = map.positions.size();
   run["floor_z"] = floor_z;
+  // Why the frames that were not tracked failed (empty when most were).
+  run["lost_reason"] = s.lost_reason.empty() ? nlohmann::json() : nlohmann::json(s.lost_reason);
   run["warnings"] = result.warnings;
-  WriteFileAtomic((out / "run.json").string(), run.dump(2) + "\n");
+  run["session_map"] = "session_map.bin";
+  if (prior) {
+    MergeResult merge = MergeSessions(*prior, result.session, options.merge);
+    nlohmann::json j = MergeJson(merge);
+    j["prior_map"] = options.prior_map;
+    if (merge.merged) {
+      const std::vector<StampedPose> prior_trajectory =
+          ReadTumTrajectory((fs::path(options.prior_map) / "trajectory.txt").string());
+      WriteMerged(out, *prior, result.session, prior_trajectory, s.trajectory, merge, slam_options.map);
+    }
+    run["prior_map"] = j;
+    result.prior_merge = std::move(merge);
+  }
+  MarkComplete(out, run);
+  return result;
+}
+
+RunPairResult RunSlamPair(const RunSlamOptions& options) {
+  const fs::path pair(options.seq_dir), out(options.out_dir);
+  std::error_code ec;
+  for (const char* session : {"first", "second"}) {
+    if (!IsSequenceFolder((pair / session).string()))
+      throw InputError(options.seq_dir + ": not a pair: no sequence folder " + session + "/");
+  }
+  if (!options.prior_map.empty())
+    throw InputError("--prior-map: give a sequence, not a pair (a pair merges its own two sessions)");
+  std::string why;
+  if (!options.merge.IsValid(&why)) throw InputError(why);
+  PrepareOutput(options.out_dir, options.force, {"first", "second"});
+  RunPairResult result;
+  RunSlamOptions session = options;
+  session.force = true;  // the pair folder is ours now; stale session folders are rewritten
+  session.seq_dir = (pair / "first").string();
+  session.out_dir = (out / "first").string();
+  result.first = RunSlam(session);
+  session.seq_dir = (pair / "second").string();
+  session.out_dir = (out / "second").string();
+  result.second = RunSlam(session);
+
+  result.merge = MergeSessions(result.first.session, result.second.session, options.merge);
+  if (result.merge.merged) {
+    WriteMerged(out, result.first.session, result.second.session, result.first.summary.trajectory,
+                result.second.summary.trajectory, result.merge, options.slam.map);
+  }
+  nlohmann::json run;
+  run["schema"] = "simslam.slam_pair/1";
+  run["version"] = SIMSLAM_VERSION;
+  run["pair"] = options.seq_dir;
+  run["sessions"] = {"first", "second"};
+  run["depth"] = DepthSourceName(options.depth);
+  run["inter_session"] = MergeJson(result.merge);
+  run["merged_outputs"] = result.merge.merged ? nlohmann::json("merged") : nlohmann::json();
+  MarkComplete(out, run);
   return result;
 }
 

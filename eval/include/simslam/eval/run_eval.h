@@ -67,12 +67,24 @@ struct RunEvalResult {
   // exactly what was scored, written beside the report.
   std::vector<StampedPose> trajectory_aligned;
   std::vector<Eigen::Vector3f> map_aligned;
+  // The alignment (estimate world -> GT world); identity when nothing was tracked.
+  Sim3d S_gt_est;
 };
+
+// InputError (one line, exit 2) for a simslam run folder without its
+// completion mark run.json: it holds run.incomplete, or simslam's
+// keyframes.txt (a run from before the mark). Other systems' folders pass.
+void RequireCompleteRun(const std::string& run_dir);
+// metrics.json text: paths that are not UTF-8 are written with U+FFFD
+// instead of failing after the work is done.
+std::string MetricsJsonText(const nlohmann::json& metrics);
 
 // Reads SEQ_DIR and RUN_DIR (layouts in docs/eval.md) and computes every
 // metric whose inputs exist; what is skipped is said in metrics["notes"].
-// Writes nothing. InputError without SEQ/groundtruth.txt or RUN/trajectory.txt
-// and on malformed files.
+// Writes nothing. InputError without SEQ/groundtruth.txt or RUN/trajectory.txt,
+// for an incomplete run (RequireCompleteRun) and on malformed files. A run
+// whose trajectory.txt has no pose is scored as 0 % tracked (with run.json's
+// lost_reason in the notes).
 RunEvalResult EvaluateRun(const std::string& seq_dir, const std::string& run_dir,
                           const RunEvalOptions& options = {});
 
@@ -87,19 +99,20 @@ namespace simslam {
 
 // A MAOMaps-like pair (PAIR/first, PAIR/second, gt_cloud_merged.ply) against
 // a run folder holding the same sequence folders (what `simslam slam PAIR`
-// writes): each sequence scored by EvaluateRun, and the merged map against
-// the merged GT cloud. Until the SLAM merges sessions, the merged map is the
-// union of the sessions' maps each under its own alignment (said in the
-// notes), so it measures map quality, not the inter-session transform.
+// writes): each sequence scored by EvaluateRun; the inter-session transform
+// of RUN/run.json against the true one (the sessions' own alignments to the
+// pair's shared GT world), with the merged trajectories' ATE; RUN/merged/
+// map.ply and grid against gt_cloud_merged.ply and gt_grid_merged.yaml under
+// the first session's alignment. Without a merge the merged map is the union
+// of the sessions' maps each under its own alignment (said in the notes).
 struct PairEvalResult {
   std::vector<std::string> sequences;  // relative folders, e.g. "first", "second"
   std::vector<RunEvalResult> runs;     // one per sequence
   nlohmann::json metrics;              // kind "pair": per-sequence summaries + the merged map
 };
 
-// Whether `dir` holds a pair (or a set of pairs): several sequence folders.
-bool IsPairFolder(const std::string& dir);
-// InputError when a sequence has no run folder, or as EvaluateRun.
+// InputError when a sequence has no run folder, for an incomplete pair run
+// (RequireCompleteRun), or as EvaluateRun.
 PairEvalResult EvaluatePair(const std::string& pair_dir, const std::string& run_dir,
                             const RunEvalOptions& options = {});
 // REPORT_DIR/<sequence>/ as WriteRunReport, then REPORT_DIR/metrics.json.
