@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev libfuzzer-14-dev  # fuzz/: libFuzzer targets (make fuzz, ctest -L fuzz)
   python3-torch python3-onnx python3-opencv  # tests/cli/depth_cli.sh: the depth training smoke run
+  slurm-wlm munge  # tools/slurm_local.sh: the one-node Slurm proof (ctest slurm.one_node, make test-slurm)
   librosbag-dev libsensor-msgs-dev libgeometry-msgs-dev  # dataset/: export maomaps writes ROS 1 bags (optional: SIMSLAM_ROSBAG)
 )
 
