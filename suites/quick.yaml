@@ -5,10 +5,12 @@
 # same SLAM driven through the external-command path, and a short
 # closed-loop exploration. A few minutes on 2 cores (docs/suite.md).
 #
-# Thresholds and tolerances are loose enough that the run-to-run spread of
-# the threaded SLAM never trips them (recorded over repeated runs, docs/suite.md)
-# and tight enough that a SLAM with a tenth of its ORB features
-# (features.num_features: 100) is reported as a regression.
+# The thresholds (min/max) are sanity bounds that only a broken system
+# crosses; regressions are found by the comparison with the baseline, whose
+# tolerances (abs 4 mm / rel 60 % for the trajectory errors) are loose
+# enough that the run-to-run spread of the threaded SLAM never trips them and
+# tight enough that a SLAM with a tenth of its ORB features
+# (features.num_features: 100) is reported as a regression (docs/suite.md).
 name: quick
 defaults:
   timeout_s: 600
@@ -21,17 +23,17 @@ scenarios:
     dataset: first
     system: {type: slam, depth: gt}
     metrics:
-      ate.rmse: {max: 0.03}
-      rpe_trans.rmse: {max: 0.03}
-      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03}}
-      ame_nn.rmse: {max: 0.05}
+      ate.rmse: {max: 0.05}
+      rpe_trans.rmse: {max: 0.05}
+      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03}}
+      ame_nn.rmse: {max: 0.1}
   - name: slam-sensor-second
     dataset: second
     system: {type: slam, depth: sensor}
     metrics:
-      ate.rmse: {max: 0.05}
-      rpe_trans.rmse: {max: 0.05}
-      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03}}
+      ate.rmse: {max: 0.1}
+      rpe_trans.rmse: {max: 0.1}
+      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03}}
   - name: external-slam-first
     dataset: first
     # The built-in SLAM as an external system would be plugged in: a shell
@@ -40,8 +42,8 @@ scenarios:
       type: command
       run: "{simslam} slam {sequence} --out {out} --depth sensor --quiet --force"
     metrics:
-      ate.rmse: {max: 0.05}
-      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03}}
+      ate.rmse: {max: 0.1}
+      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03}}
   - name: explore-oracle
     system: {type: explore, config: ../configs/explore/small_apartment.yaml, steps: 150, pose: oracle}
     metrics:

@@ -139,20 +139,26 @@ Baseline LoadBaseline(const std::string& path) {
 }
 
 void SaveBaseline(const Baseline& baseline, const std::string& path) {
-  nlohmann::ordered_json j;
-  j["schema"] = kBaselineSchema;
-  j["suite"] = baseline.suite;
-  j["simslam_version"] = baseline.version;
-  nlohmann::ordered_json scenarios = nlohmann::ordered_json::object();
+  // One line per metric: a baseline is committed and reviewed in diffs.
+  std::string out = "{\n \"schema\": \"" + std::string(kBaselineSchema) +
+                    "\",\n \"suite\": " + nlohmann::json(baseline.suite).dump() +
+                    ",\n \"simslam_version\": " + nlohmann::json(baseline.version).dump() +
+                    ",\n \"scenarios\": {";
+  bool first_scenario = true;
   for (const auto& [name, metrics] : baseline.scenarios) {
-    nlohmann::ordered_json m = nlohmann::ordered_json::object();
+    out += std::string(first_scenario ? "" : ",") + "\n  " + nlohmann::json(name).dump() + ": {";
+    first_scenario = false;
+    bool first_metric = true;
     for (const auto& [key, st] : metrics) {
-      m[key] = {{"mean", st.mean}, {"std", st.std}, {"min", st.min}, {"max", st.max}, {"n", st.n}};
+      nlohmann::ordered_json m = {
+          {"mean", st.mean}, {"std", st.std}, {"min", st.min}, {"max", st.max}, {"n", st.n}};
+      out += std::string(first_metric ? "" : ",") + "\n   " + nlohmann::json(key).dump() + ": " + m.dump();
+      first_metric = false;
     }
-    scenarios[name] = std::move(m);
+    out += "\n  }";
   }
-  j["scenarios"] = std::move(scenarios);
-  WriteFileAtomic(path, j.dump(1) + "\n");
+  out += "\n }\n}\n";
+  WriteFileAtomic(path, out);
 }
 
 }  // namespace simslam

@@ -169,6 +169,7 @@ std::string SummaryJson(const SuiteResult& result) {
                       {"timed_out", r.job.timed_out},
                       {"exit_status", r.job.exit_status},
                       {"wall_s", r.job.wall_s},
+                      {"command_wall_s", r.job.command_wall_s},
                       {"message", r.job.message},
                       {"report", r.report_html.empty() ? nlohmann::ordered_json(nullptr)
                                                        : nlohmann::ordered_json(r.report_html)},
