@@ -43,6 +43,13 @@ if(TARGET simslam_eval)
 endif()
 if(TARGET simslam_suite)
   simslam_test_module(suite)
+  # The quick regression suite (docs/suite.md): this project's SLAM checked
+  # against its committed baseline by the tool users get.
+  add_test(NAME regression.quick
+           COMMAND simslam suite ${PROJECT_SOURCE_DIR}/suites/quick.yaml --out ${CMAKE_BINARY_DIR}/suite-quick
+                   --cache ${CMAKE_BINARY_DIR}/suite-cache --baseline ${PROJECT_SOURCE_DIR}/suites/quick_baseline.json
+                   -j 2 --force)
+  set_tests_properties(regression.quick PROPERTIES LABELS regression TIMEOUT 900 PROCESSORS 2)
 endif()
 if(TARGET simslam_dataset)
   simslam_test_module(dataset)
