@@ -43,10 +43,27 @@ bench: deps
 	@tools/bench.sh build-bench
 
 # Debug build with ASan+UBSan in its own folder, then the tests under it.
-sanitize: export LSAN_OPTIONS = suppressions=$(CURDIR)/tools/lsan.supp
-sanitize: export ASAN_OPTIONS = fast_unwind_on_malloc=0
+# ASan's fast unwinder on purpose: the slow one deadlocks llvmpipe (OSMesa),
+# and tools/lsan.supp matches fast stacks. A UBSan report fails its test.
+sanitize sanitize-ci: export LSAN_OPTIONS = suppressions=$(CURDIR)/tools/lsan.supp
+sanitize sanitize-ci: export ASAN_OPTIONS = fast_unwind_on_malloc=1
+sanitize sanitize-ci: export UBSAN_OPTIONS = print_stacktrace=1:halt_on_error=1
 sanitize:
 	@$(MAKE) test BUILD=build-asan BUILD_TYPE=Debug CMAKE_FLAGS="-DSIMSLAM_SANITIZE=ON -DSIMSLAM_BUILD_BENCH=OFF"
+
+# The subset of `make sanitize` sized for CI (docs/slurm.md): the readers,
+# Embree and OSMesa rendering and the suite's backends.
+SANITIZE_CI_LABELS ?= ^(core|raycast|renderer|suite)$$
+.PHONY: sanitize-ci test-slurm
+sanitize-ci: deps
+	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSIMSLAM_SANITIZE=ON -DSIMSLAM_BUILD_BENCH=OFF $(CMAKE_FLAGS) >/dev/null
+	@cmake --build build-asan -j$(JOBS)
+	@cd build-asan && ctest --output-on-failure -j$(JOBS) -L '$(SANITIZE_CI_LABELS)'
+
+# The one-node Slurm proof (docs/slurm.md): a local slurmctld + slurmd, a
+# sharded generate and a suite through it; cleans up after itself.
+test-slurm: build
+	@tools/slurm_local.sh --simslam $(SIMSLAM) --suite tests/slurm/suite.yaml
 
 # libFuzzer targets of fuzz/ in a clang build (build-fuzz), each run for
 # FUZZ_SECONDS on its seed corpus, FUZZ_JOBS at a time (docs/fuzzing.md).
