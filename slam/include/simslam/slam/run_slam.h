@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "simslam/core/camera.h"
+#include "simslam/core/image.h"
 #include "simslam/depth/depth_provider.h"
 #include "simslam/slam/multi_session.h"
 #include "simslam/slam/slam.h"
@@ -33,7 +34,7 @@ struct RunSlamOptions {
   // Intrinsics when the sequence has no calibration.yaml (real TUM data);
   // they override the file when both are given.
   std::optional<CameraModel> camera;
-  double depth_scale = 5000.0;  // depth PNG units per metre without calibration.yaml (TUM's)
+  double depth_scale = kTumDepthScale;  // depth PNG units per metre without calibration.yaml (TUM's)
   SlamOptions slam;
   std::string config_path;  // recorded in run.json; empty = built-in defaults
   int max_frames = 0;       // 0 = every frame
