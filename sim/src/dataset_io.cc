@@ -11,6 +11,7 @@
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/hash.h"
+#include "simslam/core/tum.h"
 
 namespace simslam::sim_internal {
 namespace fs = std::filesystem;
@@ -73,11 +74,10 @@ FileRecord RecordOf(std::string_view bytes) { return {bytes.size(), Fnv1a64(byte
 
 }  // namespace
 
-std::string StampName(int64_t t_ns) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.6f", NsToSeconds(t_ns));
-  return buffer;
-}
+// groundtruth.txt's stamp text (FormatStamp: 6 decimals, 9 when the
+// nanoseconds need them), so rgb.txt, depth.txt, associations and the file
+// names spell every stamp exactly as the ground truth does.
+std::string StampName(int64_t t_ns) { return FormatStamp(t_ns); }
 
 std::string FormatNumber(double value) { return FormatShortest(value); }
 

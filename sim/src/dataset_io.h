@@ -17,7 +17,7 @@ namespace simslam::sim_internal {
 // Hidden work folder in every output folder: state and per-frame markers.
 inline constexpr const char* kWorkDir = ".simslam";
 
-// "%.6f" seconds, the TUM file stem of a frame.
+// The TUM file stem of a frame: FormatStamp, as groundtruth.txt writes it.
 std::string StampName(int64_t t_ns);
 
 // Which per-frame channels a config writes.

@@ -54,6 +54,20 @@ expect_bad "8000x8000 camera" "big.yaml:3: camera: camera size 8000x8000 is more
 expect_bad "--frames 1e9" "--frames: 1000000000 is outside \[0, 10000000\]" \
   "$simslam" generate "$tmp/ok.yaml" --out "$tmp/out_frames" --frames 1000000000
 
+# --- one stamp, one spelling: at 30 Hz the stamps need nanoseconds, and
+# rgb.txt, depth.txt, associations.txt and the file names wrote 6 decimals
+# where groundtruth.txt wrote 9.
+sed 's/rate_hz: 10/rate_hz: 30/' "$tmp/ok.yaml" >"$tmp/hz30.yaml"
+"$simslam" generate "$tmp/hz30.yaml" --out "$tmp/hz30" --frames 4 >/dev/null 2>&1 || fail "30 Hz generate"
+stamps() { grep -v '^#' "$1" | awk '{ print $1 }'; }
+stamps "$tmp/hz30/groundtruth.txt" >"$tmp/gt_stamps"
+grep -q '\.[0-9]\{9\}$' "$tmp/gt_stamps" || fail "30 Hz stamps were expected to need 9 decimals: $(cat "$tmp/gt_stamps")"
+for list in rgb.txt depth.txt associations.txt; do
+  stamps "$tmp/hz30/$list" | cmp -s - "$tmp/gt_stamps" || fail "$list stamps differ from groundtruth.txt's"
+done
+grep -v '^#' "$tmp/hz30/rgb.txt" | awk '{ print $2 }' | sed 's|^rgb/||; s|\.png$||' | cmp -s - "$tmp/gt_stamps" ||
+  fail "rgb/ file names differ from groundtruth.txt's stamps"
+
 # --- scene: and trajectory: naming YAML files (relative to the config, or to
 # the working folder as the shipped configs/... paths are).
 mkdir -p "$tmp/named"
