@@ -22,6 +22,8 @@ tracking:
   relocalization_attempts: 5
   max_speed_mps: 3.0       # faster implied motion = a wrong pose (lost)
   max_angular_speed_dps: 360.0
+  max_bridge_s: 1.0        # untracked frames this soon after a tracked one get the motion model's pose
+  dense_fallback: true     # too few feature inliers: dense RGB-D alignment against the last keyframe
 keyframes:
   min_tracked_ratio: 0.7
   min_tracked: 120
@@ -65,3 +67,5 @@ map:
   obstacle_min_height: 0.10
   obstacle_max_height: 1.50
   grid_margin: 0.5
+deterministic: false           # true: mapping inline, byte-identical runs on any number of threads
+depth_scale_correction: false  # true: rescale each keyframe's depth to the map (monocular depth)

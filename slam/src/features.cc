@@ -137,16 +137,21 @@ Features FeatureExtractor::Extract(const ImageRgb8& rgb, const ImageF32& depth_z
     const int v = std::clamp(static_cast<int>(std::lround(pt.y)), 0, rgb.height - 1);
     const float z = depth_z_m.data[static_cast<size_t>(v) * depth_z_m.width + u];
     if (z >= tracking_.min_depth && z <= tracking_.max_depth) {
-      float lo = z, hi = z;
+      float lo = z, hi = z, sum = 0.0f;
       for (int dv = -1; dv <= 1; ++dv) {
         for (int du = -1; du <= 1; ++du) {
           const int uu = std::clamp(u + du, 0, rgb.width - 1), vv = std::clamp(v + dv, 0, rgb.height - 1);
           const float zz = depth_z_m.data[static_cast<size_t>(vv) * depth_z_m.width + uu];
           lo = std::min(lo, zz);
           hi = std::max(hi, zz);
+          sum += zz;
         }
       }
-      if (lo > 0.0f && hi - lo <= kMaxDepthStepRatio * z) f.depth[i] = z;
+      // Off depth edges the 3x3 mean is the depth: a sensor's per-pixel
+      // noise (Kinect v1: independent axial noise and a lateral shift)
+      // averages down by 3, and on a smooth surface the mean is the centre's
+      // depth to a few parts in 10^4.
+      if (lo > 0.0f && hi - lo <= kMaxDepthStepRatio * z) f.depth[i] = sum / 9.0f;
     }
     const int gx = std::min(f.grid_cols - 1, static_cast<int>(pt.x) / Features::kCellPx);
     const int gy = std::min(f.grid_rows - 1, static_cast<int>(pt.y) / Features::kCellPx);

@@ -19,6 +19,7 @@
 #include <unordered_map>
 
 #include "bundle_adjustment.h"
+#include "dense_odometry.h"
 #include "features.h"
 #include "simslam/core/error.h"
 
@@ -69,6 +70,14 @@ constexpr double kEdgeSigmaRad = 0.5 * kRadPerDeg;
 constexpr double kDarkMeanGrey = 12.0;
 constexpr double kNearMinimumFactor = 1.5;
 constexpr int kStatsStride = 4;  // pixels sampled in each direction for the statistics
+// The dense fallback's pose is taken when at least this fraction of the
+// frame's depth, over at least this many sampled pixels, lands within the
+// agreement tolerance of the keyframe's depth (dense_odometry.cc).
+constexpr double kMinDenseAgreement = 0.8;
+constexpr int kMinDenseCompared = 300;
+// depth_scale_correction: a scale change of the incoming depth larger than
+// this is corrected before tracking; smaller ones at the next keyframe.
+constexpr double kMaxUntrackedScaleChange = 0.05;
 
 double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -122,13 +131,14 @@ struct SlamSystem::Impl {
       : camera(camera_in),
         o(options_in),
         extractor(camera_in, options_in.features, options_in.tracking),
+        dense_odometry(camera_in, options_in.tracking.min_depth, options_in.map.max_depth),
         place(options_in.loop.place),
         dense(options_in.map) {
     T_world_camera0 = SE3d(R_world_cvcamera_looking_x(), Eigen::Vector3d(0.0, 0.0, camera_height_m));
     ba.fx = camera.fx;
     ba.fy = camera.fy;
     ba.huber_px = o.local_ba.huber_px;
-    if (o.local_ba.threaded) mapper = std::thread([this] { MappingLoop(); });
+    if (o.MappingThreaded()) mapper = std::thread([this] { MappingLoop(); });
   }
 
   ~Impl() { StopMapping(); }
@@ -143,6 +153,9 @@ struct SlamSystem::Impl {
     last_t_ns = t_ns;
     const Clock::time_point t0 = Clock::now();
     Features f = extractor.Extract(rgb, depth);
+    if (o.depth_scale_correction && depth_scale != 1.0) {
+      for (float& z : f.depth) z *= static_cast<float>(depth_scale);
+    }
     const Clock::time_point t1 = Clock::now();
 
     TrackResult result;
@@ -162,19 +175,37 @@ struct SlamSystem::Impl {
       }
       result.state = state;
     } else {
+      // A short gap (a view without texture or depth) is bridged by the
+      // motion model: the local map is searched from the predicted pose, and
+      // a frame that still fails gets that pose until tracking comes back.
+      const bool recent = 1e-9 * static_cast<double>(t_ns - last.t_ns) <= o.tracking.max_bridge_s;
+      const SE3d predicted = PredictPose(t_ns);
+      if (o.depth_scale_correction) RescaleToMap(f, predicted);
       std::optional<std::pair<SE3d, Matches>> tracked;
-      if (state != TrackingState::kLost) tracked = TrackLocalMap(f, PredictPose());
+      if (state != TrackingState::kLost || recent) tracked = TrackLocalMap(f, predicted);
       if (tracked && !PlausibleMotion(tracked->first, t_ns)) tracked.reset();
-      if (!tracked && state != TrackingState::kLost) {
+      if (!tracked && (state != TrackingState::kLost || recent)) {
         // The view left the local map (a turn into unmapped space): the
         // previous frame's keypoints still overlap, and a keyframe here
         // extends the map into the new view.
         tracked = TrackPreviousFrame(f, t_ns);
         if (tracked) force_keyframe = true;
       }
+      bool dense_tracked = false;
+      if (!tracked && (state != TrackingState::kLost || recent) && o.tracking.dense_fallback) {
+        // Too few feature inliers (a plain wall): dense alignment of the
+        // depth and image against the last keyframe's keeps the map going.
+        const Clock::time_point d0 = Clock::now();
+        tracked = o.depth_scale_correction && depth_scale != 1.0
+                      ? TrackDense(rgb, Scaled(depth, depth_scale), predicted, t_ns)
+                      : TrackDense(rgb, depth, predicted, t_ns);
+        times.dense.push_back(Ms(d0, Clock::now()));
+        dense_tracked = tracked.has_value();
+        if (dense_tracked) ++dense_frames;
+      }
       if (tracked) {
         if (state != TrackingState::kTracking) state = TrackingState::kTracking;
-        Accept(t_ns, std::move(f), tracked->first, tracked->second, rgb, depth, &result);
+        Accept(t_ns, std::move(f), tracked->first, tracked->second, rgb, depth, &result, dense_tracked);
       } else {
         state = TrackingState::kLost;
         // Relocalisation matches against all keyframes: done unlocked so the
@@ -198,24 +229,34 @@ struct SlamSystem::Impl {
           ++relocalizations;
           lost_attempts = 0;
           velocity = SE3d();
+          bridged.clear();
           ref_best_tracked = 0;
           last = {last.t_ns, reference, keyframes[reference]->T_world_camera.Inverse() * relocalized->first};
           state = TrackingState::kRelocalized;
           Accept(t_ns, std::move(f), relocalized->first, relocalized->second, rgb, depth, &result);
         } else if (f.WithDepth() >= kMinInitialPoints &&
-                   ++lost_attempts > o.tracking.relocalization_attempts) {
+                   ++lost_attempts > o.tracking.relocalization_attempts && !recent) {
           // A new segment where the camera was last seen; the next loop
           // closure between the segments puts it in place.
           const int previous = static_cast<int>(keyframes.size()) - 1;
           ++segment;
           RememberFrame(f, LastPose());
           const int id = CreateKeyframe(t_ns, std::move(f), LastPose(), {}, rgb, depth, /*parent=*/-1);
+          join_gaps[id] = 1e-9 * static_cast<double>(t_ns - last.t_ns);
           joins.emplace_back(previous, id);
           lost_attempts = 0;
           velocity = SE3d();
+          bridged.clear();
           result.keyframe = true;
           Record(t_ns, id, SE3d(), &result);
           state = TrackingState::kNewSegment;
+        } else if (recent) {
+          // Bridged: the prediction now, interpolated once tracking is back.
+          frames.push_back(
+              {t_ns, last.ref_keyframe, keyframes[last.ref_keyframe]->T_world_camera.Inverse() * predicted});
+          bridged.push_back(frames.size() - 1);
+          ++bridged_frames;
+          result.T_world_camera = predicted;
         }
       }
       result.state = state;
@@ -225,7 +266,7 @@ struct SlamSystem::Impl {
     const Clock::time_point t2 = Clock::now();
     times.features.push_back(Ms(t0, t1));
     times.tracking.push_back(Ms(t1, t2));
-    if (!o.local_ba.threaded) ProcessPending();
+    if (!o.MappingThreaded()) ProcessPending();
     return result;
   }
 
@@ -276,7 +317,14 @@ struct SlamSystem::Impl {
   }
 
   SE3d LastPose() const { return keyframes[last.ref_keyframe]->T_world_camera * last.T_ref_camera; }
-  SE3d PredictPose() const { return LastPose() * velocity; }
+  // Constant velocity from the last tracked frame to t_ns (the velocity was
+  // measured over velocity_dt seconds; a gap scales it).
+  SE3d PredictPose(int64_t t_ns) const {
+    const double dt = 1e-9 * static_cast<double>(t_ns - last.t_ns);
+    const double ratio = velocity_dt > 0.0 ? dt / velocity_dt : 1.0;
+    if (std::abs(ratio - 1.0) < 1e-3) return LastPose() * velocity;
+    return LastPose() * SE3d::Exp(velocity.Log() * ratio);
+  }
 
   void Record(int64_t t_ns, int ref, const SE3d& T_ref_camera, TrackResult* result) {
     last = {t_ns, ref, T_ref_camera};
@@ -285,23 +333,48 @@ struct SlamSystem::Impl {
   }
 
   // A tracked frame: velocity, keyframe decision, record.
+  // `dense`: the pose came from dense alignment (no matches), and a keyframe
+  // is made on motion alone, with or without features.
   void Accept(int64_t t_ns, Features&& f, const SE3d& T_world_camera, const Matches& matches,
-              const ImageRgb8& rgb, const ImageF32& depth, TrackResult* result) {
+              const ImageRgb8& rgb, const ImageF32& depth, TrackResult* result, bool dense = false) {
+    if (!bridged.empty()) {
+      // The bridged frames since the last tracked one: on the path between
+      // it and this frame, at their times.
+      const SE3d T_world_last = LastPose();
+      const SE3d T_last_world = keyframes[last.ref_keyframe]->T_world_camera.Inverse();
+      for (size_t index : bridged) {
+        FrameRecord& r = frames[index];
+        const double u = static_cast<double>(r.t_ns - last.t_ns) /
+                         static_cast<double>(std::max<int64_t>(1, t_ns - last.t_ns));
+        r.ref_keyframe = last.ref_keyframe;
+        r.T_ref_camera = T_last_world * Interpolate(T_world_last, T_world_camera, u);
+      }
+      bridged.clear();
+    }
     velocity = LastPose().Inverse() * T_world_camera;
+    velocity_dt = 1e-9 * static_cast<double>(t_ns - last.t_ns);
     const int inliers = static_cast<int>(matches.size());
     result->inliers = inliers;
     const Keyframe& ref = *keyframes[reference];
     const SE3d T_ref_camera = ref.T_world_camera.Inverse() * T_world_camera;
     ref_best_tracked = std::max(ref_best_tracked, inliers);
     ++frames_since_keyframe;
-    const bool need = frames_since_keyframe >= o.keyframes.max_frames || inliers < o.keyframes.min_tracked ||
-                      inliers < o.keyframes.min_tracked_ratio * ref_best_tracked ||
-                      T_ref_camera.translation().norm() > o.keyframes.max_translation_m ||
-                      RotationAngle(T_ref_camera.rotation()) > o.keyframes.max_rotation_deg * kRadPerDeg ||
-                      state == TrackingState::kRelocalized || std::exchange(force_keyframe, false);
+    const bool moved = T_ref_camera.translation().norm() > o.keyframes.max_translation_m ||
+                       RotationAngle(T_ref_camera.rotation()) > o.keyframes.max_rotation_deg * kRadPerDeg;
+    // A densely tracked frame has no inliers: the inlier rules would make
+    // every such frame a keyframe, and each one a step of frame-to-frame drift.
+    const bool need =
+        dense ? moved || frames_since_keyframe >= o.keyframes.max_frames
+              : frames_since_keyframe >= o.keyframes.max_frames || inliers < o.keyframes.min_tracked ||
+                    inliers < o.keyframes.min_tracked_ratio * ref_best_tracked || moved ||
+                    state == TrackingState::kRelocalized || std::exchange(force_keyframe, false);
+    if (need && f.WithDepth() >= o.tracking.min_inliers && o.depth_scale_correction) {
+      CorrectDepthScale(f, matches, T_world_camera);
+    }
     RememberFrame(f, T_world_camera);
-    if (need && f.WithDepth() >= o.tracking.min_inliers) {
-      const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb, depth, reference);
+    if (need && (f.WithDepth() >= o.tracking.min_inliers || dense)) {
+      const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb,
+                                    depth_scale != 1.0 ? Scaled(depth, depth_scale) : depth, reference);
       result->keyframe = true;
       Record(t_ns, id, SE3d(), result);
     } else {
@@ -309,9 +382,54 @@ struct SlamSystem::Impl {
     }
   }
 
+  // depth_scale_correction at a keyframe: the median ratio of the matched
+  // map points' depths to the frame's (already scaled) depths at them
+  // updates the scale, and the frame's depths take the correction.
+  void CorrectDepthScale(Features& f, const Matches& matches, const SE3d& T_world_camera) {
+    const SE3d T_camera_world = T_world_camera.Inverse();
+    std::vector<double> ratios;
+    for (const auto& [kp, pid] : matches) {
+      const double z_map = (T_camera_world * points[pid].p_world).z();
+      if (f.depth[kp] > 0.0f && z_map > 0.0) ratios.push_back(z_map / f.depth[kp]);
+    }
+    if (static_cast<int>(ratios.size()) < o.tracking.min_inliers) return;
+    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    const double correction = ratios[ratios.size() / 2];
+    depth_scale *= correction;
+    for (float& z : f.depth) z *= static_cast<float>(correction);
+  }
+
+  // depth_scale_correction before tracking: a depth whose scale jumped
+  // (more than kMaxUntrackedScaleChange) would make every depth residual an
+  // outlier, so the frame is first rescaled by the median ratio of the local
+  // map's depths under the predicted pose to its depths at the matches.
+  void RescaleToMap(Features& f, const SE3d& predicted) {
+    const Matches matches = SearchByProjection(f, LocalPoints(), predicted, o.tracking.search_radius_px);
+    const SE3d T_camera_world = predicted.Inverse();
+    std::vector<double> ratios;
+    for (const auto& [kp, pid] : matches) {
+      const double z_map = (T_camera_world * points[pid].p_world).z();
+      if (f.depth[kp] > 0.0f && z_map > 0.0) ratios.push_back(z_map / f.depth[kp]);
+    }
+    if (static_cast<int>(ratios.size()) < o.tracking.min_inliers) return;
+    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    const double correction = ratios[ratios.size() / 2];
+    if (std::abs(correction - 1.0) < kMaxUntrackedScaleChange) return;
+    depth_scale *= correction;
+    for (float& z : f.depth) z *= static_cast<float>(correction);
+  }
+
+  static ImageF32 Scaled(const ImageF32& depth, double scale) {
+    ImageF32 out = depth;
+    for (float& z : out.data) z *= static_cast<float>(scale);
+    return out;
+  }
+
   // The keypoints with depth of the last tracked frame, as landmarks for
   // frame-to-frame tracking.
+  // A frame with too little depth keeps the landmarks of the one before.
   void RememberFrame(const Features& f, const SE3d& T_world_camera) {
+    if (f.WithDepth() < kMinInitialPoints && !previous.ids.empty()) return;
     previous = {};
     for (int i = 0; i < f.size(); ++i) {
       if (f.depth[i] <= 0.0f) continue;
@@ -321,6 +439,24 @@ struct SlamSystem::Impl {
       std::copy_n(f.descriptor(i), 32, d.begin());
       previous.descriptors.push_back(d);
     }
+  }
+
+  // Dense alignment against the last keyframe made (the reference, unless a
+  // relocalisation moved it), from the prediction; accepted when the depth
+  // agrees with the keyframe's and the motion is plausible.
+  std::optional<std::pair<SE3d, Matches>> TrackDense(const ImageRgb8& rgb, const ImageF32& depth,
+                                                     const SE3d& predicted, int64_t t_ns) {
+    if (dense_reference_id != reference || dense_reference_depth.empty()) return std::nullopt;
+    if (dense_odometry.keyframe_id() != reference) {
+      dense_odometry.SetKeyframe(reference, dense_reference_rgb, dense_reference_depth);
+    }
+    const SE3d& T_world_keyframe = keyframes[reference]->T_world_camera;
+    const std::optional<DenseAlignment> a =
+        dense_odometry.Align(rgb, depth, T_world_keyframe.Inverse() * predicted);
+    if (!a || a->compared < kMinDenseCompared || a->agreement < kMinDenseAgreement) return std::nullopt;
+    const SE3d T_world_camera = T_world_keyframe * a->T_keyframe_camera;
+    if (!PlausibleMotion(T_world_camera, t_ns)) return std::nullopt;
+    return std::make_pair(T_world_camera, Matches{});
   }
 
   // Frame-to-frame tracking against the previous frame, then a local-map
@@ -368,6 +504,11 @@ struct SlamSystem::Impl {
     const int id = kf->id;
     keyframes.push_back(std::move(kf));
     reference = id;
+    if (o.tracking.dense_fallback) {
+      dense_reference_id = id;
+      dense_reference_rgb = rgb;
+      dense_reference_depth = depth;
+    }
     frames_since_keyframe = 0;
     ref_best_tracked = static_cast<int>(matches.size());
     {
@@ -894,19 +1035,56 @@ struct SlamSystem::Impl {
   // before the optimisation. Loops between segments are exempt: their
   // relation is unknown.
   bool WithinDrift(int candidate, int current, const SE3d& T_candidate_current) const {
-    if (keyframes[candidate]->segment != keyframes[current]->segment) return true;
-    double path_m = 0.0;
-    for (int id = candidate + 1; id <= current; ++id) {
-      path_m +=
-          (keyframes[id]->T_world_camera.translation() - keyframes[id - 1]->T_world_camera.translation())
-              .norm();
+    if (keyframes[candidate]->segment != keyframes[current]->segment) {
+      return PlausibleJoin(candidate, current, T_candidate_current);
     }
+    const double path_m = PathLength(candidate, current, keyframes[current]->segment);
     const SE3d correction =
         (keyframes[candidate]->T_world_camera.Inverse() * keyframes[current]->T_world_camera).Inverse() *
         T_candidate_current;
     return correction.translation().norm() <= o.loop.max_drift_m + o.loop.max_drift_ratio * path_m &&
            RotationAngle(correction.rotation()) <=
                (o.loop.max_drift_deg + o.loop.max_drift_deg_per_m * path_m) * kRadPerDeg;
+  }
+
+  // The path between two keyframes through the keyframes of one segment, m.
+  double PathLength(int from, int to, int segment_id) const {
+    double path_m = 0.0;
+    const Keyframe* previous_kf = nullptr;
+    for (int id = std::min(from, to); id <= std::max(from, to); ++id) {
+      const Keyframe* k = keyframes[id].get();
+      if (k->segment != segment_id) continue;
+      if (previous_kf)
+        path_m += (k->T_world_camera.translation() - previous_kf->T_world_camera.translation()).norm();
+      previous_kf = k;
+    }
+    return path_m;
+  }
+
+  // A loop between two segments joins them; it is taken only where the
+  // camera could have been. The current segment started at the last tracked
+  // pose of the candidate's segment, `gap` seconds after it: the loop may put
+  // that start at most max_speed_mps * gap away from there, plus the drift
+  // allowed over the paths from the candidate to the loss and from the
+  // segment's start to the current keyframe. Repeated places (two identical
+  // rooms) pass appearance and geometry; they fail this.
+  bool PlausibleJoin(int candidate, int current, const SE3d& T_candidate_current) const {
+    const int from_segment = keyframes[candidate]->segment, to_segment = keyframes[current]->segment;
+    for (const auto& [a, b] : joins) {
+      if (keyframes[a]->segment != from_segment || keyframes[b]->segment != to_segment) continue;
+      const SE3d& T_world_b = keyframes[b]->T_world_camera;
+      const SE3d& T_world_current = keyframes[current]->T_world_camera;
+      // Where the loop puts the segment's first keyframe, in the candidate segment's frame.
+      const SE3d T_world_b_loop = keyframes[candidate]->T_world_camera * T_candidate_current *
+                                  (T_world_b.Inverse() * T_world_current).Inverse();
+      const double path_m = PathLength(candidate, a, from_segment) + PathLength(b, current, to_segment);
+      const double gap_s = join_gaps.count(b) ? join_gaps.at(b) : 0.0;
+      const double allowed_m =
+          o.tracking.max_speed_mps * gap_s + o.loop.max_drift_m + o.loop.max_drift_ratio * path_m;
+      // b was placed at the last tracked pose, in the same world coordinates.
+      return (T_world_b.Inverse() * T_world_b_loop).translation().norm() <= allowed_m;
+    }
+    return true;  // segments joined through others: their relation is unknown here
   }
 
   // Map point `from` is a duplicate of `to`: its observations move over.
@@ -940,6 +1118,8 @@ struct SlamSystem::Impl {
     }
     s.segments = static_cast<int>(segments.size());
     s.relocalizations = relocalizations;
+    s.bridged_frames = bridged_frames;
+    s.dense_frames = dense_frames;
     s.loops_detected = loops_detected;
     s.loops_accepted = loops_accepted;
     s.map_points = static_cast<int>(
@@ -1012,12 +1192,24 @@ struct SlamSystem::Impl {
   std::vector<FrameRecord> frames;
   std::vector<PoseGraphEdge> loops;
   std::vector<std::pair<int, int>> joins;  // (last keyframe of a segment, first of the next)
+  std::map<int, double> join_gaps;         // first keyframe of a segment -> s since the last tracked frame
   int loops_detected = 0, loops_accepted = 0;
 
   // Tracking state (tracking thread; read under `mutex` by relocalisation).
   TrackingState state = TrackingState::kNotInitialized;
   FrameRecord last;
-  SE3d velocity;  // T_last_current of the last two tracked frames
+  SE3d velocity;                // T_last_current of the last two tracked frames
+  double velocity_dt = 0.0;     // s between them
+  std::vector<size_t> bridged;  // indices into `frames` of the bridged frames since the last tracked one
+  int bridged_frames = 0;
+  double depth_scale = 1.0;  // depth_scale_correction: map depth per measured depth
+  // The dense fallback: the last keyframe's images (its pyramids are built
+  // when the fallback first runs against it).
+  DenseOdometry dense_odometry;
+  int dense_reference_id = -1;
+  ImageRgb8 dense_reference_rgb;
+  ImageF32 dense_reference_depth;
+  int dense_frames = 0;
   int reference = 0;
   int frames_since_keyframe = 0;
   int ref_best_tracked = 0;

@@ -53,6 +53,7 @@ bool TrackingOptions::IsValid(std::string* why) const {
   if (relocalization_attempts < 0) return Fail(why, "relocalization_attempts must be >= 0");
   if (!(max_speed_mps > 0.0)) return Fail(why, "max_speed_mps must be > 0");
   if (!(max_angular_speed_dps > 0.0)) return Fail(why, "max_angular_speed_dps must be > 0");
+  if (!(max_bridge_s >= 0.0)) return Fail(why, "max_bridge_s must be >= 0");
   return true;
 }
 
@@ -116,7 +117,9 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
                    {"depth_sigma_growth", t.depth_sigma_growth},
                    {"relocalization_attempts", t.relocalization_attempts},
                    {"max_speed_mps", t.max_speed_mps},
-                   {"max_angular_speed_dps", t.max_angular_speed_dps}};
+                   {"max_angular_speed_dps", t.max_angular_speed_dps},
+                   {"max_bridge_s", t.max_bridge_s},
+                   {"dense_fallback", t.dense_fallback}};
   j["keyframes"] = {{"min_tracked_ratio", k.min_tracked_ratio},
                     {"min_tracked", k.min_tracked},
                     {"max_translation_m", k.max_translation_m},
@@ -156,13 +159,18 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
               {"obstacle_min_height", m.obstacle_min_height},
               {"obstacle_max_height", m.obstacle_max_height},
               {"grid_margin", m.grid_margin}};
+  j["deterministic"] = o.deterministic;
+  j["depth_scale_correction"] = o.depth_scale_correction;
   return j;
 }
 
 SlamOptions ParseSlamOptions(const ConfigNode& root) {
   root.ExpectMap();
-  root.ExpectKeys({"features", "tracking", "keyframes", "local_ba", "loop", "map"});
+  root.ExpectKeys({"features", "tracking", "keyframes", "local_ba", "loop", "map", "deterministic",
+                   "depth_scale_correction"});
   SlamOptions o;
+  Read(root, "deterministic", &o.deterministic);
+  Read(root, "depth_scale_correction", &o.depth_scale_correction);
   ReadSection(root, "features", &o.features, [](const ConfigNode& n, FeatureOptions* f) {
     n.ExpectKeys({"num_features", "num_levels", "scale_factor", "fast_threshold", "min_fast_threshold",
                   "grid_cell_px"});
@@ -176,7 +184,8 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
   ReadSection(root, "tracking", &o.tracking, [](const ConfigNode& n, TrackingOptions* t) {
     n.ExpectKeys({"reprojection_error_px", "min_inliers", "ransac_iterations", "search_radius_px",
                   "max_hamming", "match_ratio", "local_keyframes", "min_depth", "max_depth", "depth_sigma_m",
-                  "depth_sigma_growth", "relocalization_attempts", "max_speed_mps", "max_angular_speed_dps"});
+                  "depth_sigma_growth", "relocalization_attempts", "max_speed_mps", "max_angular_speed_dps",
+                  "max_bridge_s", "dense_fallback"});
     Read(n, "reprojection_error_px", &t->reprojection_error_px);
     Read(n, "min_inliers", &t->min_inliers);
     Read(n, "ransac_iterations", &t->ransac_iterations);
@@ -191,6 +200,8 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     Read(n, "relocalization_attempts", &t->relocalization_attempts);
     Read(n, "max_speed_mps", &t->max_speed_mps);
     Read(n, "max_angular_speed_dps", &t->max_angular_speed_dps);
+    Read(n, "max_bridge_s", &t->max_bridge_s);
+    Read(n, "dense_fallback", &t->dense_fallback);
   });
   ReadSection(root, "keyframes", &o.keyframes, [](const ConfigNode& n, KeyframeOptions* k) {
     n.ExpectKeys({"min_tracked_ratio", "min_tracked", "max_translation_m", "max_rotation_deg", "max_frames"});

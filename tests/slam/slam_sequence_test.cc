@@ -123,7 +123,13 @@ TEST_F(SlamSequenceTest, RecoversAfterTwentyBlackFrames) {
   black.data.assign(320 * 240 * 3, 0);
   for (int i = 100; i < 100 + kBlackFrames; ++i) WriteImage(frames[i].rgb_path, black);
 
-  const RunSlamResult r = Run(seq, "run");
+  // Relocalisation and segments only: the motion model's bridge and the
+  // dense fallback (the depth is still there) would track the gap
+  // (slam_robustness_test covers both).
+  RunSlamOptions o;
+  o.slam.tracking.max_bridge_s = 0.0;
+  o.slam.tracking.dense_fallback = false;
+  const RunSlamResult r = Run(seq, "run", o);
   const int tracked = r.summary.tracked_frames;
   EXPECT_LE(tracked, kFrames - kBlackFrames);
   EXPECT_GE(tracked, kFrames - kBlackFrames - 5) << "tracking must recover within a few frames";

@@ -51,6 +51,7 @@ struct SlamKeyframe {
 // Milliseconds per call of each stage, in call order.
 struct SlamStageTimes {
   std::vector<double> features, tracking, local_ba, loop_detection, optimization, live_grid;
+  std::vector<double> dense;  // the dense fallback, where it ran (part of tracking)
 };
 
 struct SlamSummary {
@@ -58,6 +59,11 @@ struct SlamSummary {
   std::vector<SlamKeyframe> keyframes;
   int frames = 0;          // frames given to Track
   int tracked_frames = 0;  // frames with a pose
+  // Of tracked_frames, those bridged by the motion model (no pose could be
+  // measured, within tracking.max_bridge_s of a tracked frame): their poses
+  // lie on the path between the tracked frames around them.
+  int bridged_frames = 0;
+  int dense_frames = 0;  // of tracked_frames, those tracked by the dense fallback
   int segments = 0;
   int relocalizations = 0;
   int loops_detected = 0;  // candidates that passed geometric verification

@@ -54,6 +54,18 @@ struct TrackingOptions {
   // indoor robots stay well below 3 m/s and 360 deg/s.
   double max_speed_mps = 3.0;
   double max_angular_speed_dps = 360.0;
+  // A frame that cannot be tracked (a close wall with no depth and little
+  // texture, a dropout) within this long of the last tracked frame is
+  // bridged: the local map is still searched from the constant-velocity
+  // prediction, the frame gets the predicted pose, and once tracking is back
+  // the bridged frames are put on the path between. No new map segment
+  // starts within it. 1 s covers the short gaps a robot or a hand-held
+  // camera meets without trusting the motion model for long.
+  double max_bridge_s = 1.0;
+  // A frame with too few feature inliers is aligned densely (depth ICP and
+  // image intensities, OpenCV rgbd's RgbdICPOdometry) against the last
+  // keyframe before it counts as lost: plain walls keep the map going.
+  bool dense_fallback = true;
 
   bool IsValid(std::string* why) const;
 };
@@ -111,12 +123,27 @@ struct SlamOptions {
   LocalBaOptions local_ba;
   LoopOptions loop;
   DenseMapOptions map;
+  // Byte-identical trajectories and maps for the same input on any number
+  // of threads: the mapping (local BA, dense map, loop closure) runs inline
+  // after each keyframe, as with local_ba.threaded = false, whatever that
+  // says. Off by default: the mapping thread keeps tracking from waiting.
+  bool deterministic = false;
+  // For depth that is consistent only up to a scale that drifts (a
+  // monocular network): at each keyframe, the incoming depth is multiplied
+  // by the median ratio of the tracked map points' depths to the frame's
+  // depth at those keypoints, so new points agree with the map. Off for
+  // sensor depth, whose scale is right.
+  bool depth_scale_correction = false;
+
+  // Whether the mapping runs on its own thread.
+  bool MappingThreaded() const { return local_ba.threaded && !deterministic; }
 
   bool IsValid(std::string* why) const;
 };
 
 // Reads the sections features, tracking, keyframes, local_ba, loop (with
-// place_recognition and pose_graph) and map; absent keys keep their
+// place_recognition and pose_graph) and map, and the top-level switches
+// deterministic and depth_scale_correction; absent keys keep their
 // defaults, unknown keys are an InputError "file:line: key: problem".
 SlamOptions ParseSlamOptions(const ConfigNode& root);
 // Every option by its YAML key, as run.json records them.

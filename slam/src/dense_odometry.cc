@@ -1,0 +1,97 @@
+// Dense RGB-D alignment against a keyframe (see dense_odometry.h).
+#include "dense_odometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace simslam::slam_internal {
+namespace {
+
+// Pyramid levels, coarse last, and ICP iterations on each: three levels of
+// few iterations keep a 640x480 alignment near 10 ms on one core.
+const std::vector<int> kIterations = {4, 5, 6};
+// Correspondences whose depths differ by more than this are not used (m).
+constexpr float kMaxDepthDiff = 0.07f;
+// Part of the pixels the ICP samples (OpenCV draws them with a fixed seed).
+constexpr float kPointsPart = 0.07f;
+// Depth agreement: a pixel agrees when the keyframe's depth where it lands is
+// within this fraction of its depth plus this offset.
+constexpr double kAgreementRatio = 0.03;
+constexpr double kAgreementOffsetM = 0.01;
+constexpr int kAgreementStride = 4;  // pixels sampled in each direction
+
+cv::Mat Grey(const ImageRgb8& rgb) {
+  const cv::Mat view(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
+  cv::Mat grey;
+  cv::cvtColor(view, grey, cv::COLOR_RGB2GRAY);
+  return grey;
+}
+
+cv::Mat Depth(const ImageF32& depth) {
+  return cv::Mat(depth.height, depth.width, CV_32FC1, const_cast<float*>(depth.data.data())).clone();
+}
+
+}  // namespace
+
+DenseOdometry::DenseOdometry(const CameraModel& camera, double min_depth, double max_depth)
+    : camera_(camera), min_depth_(min_depth), max_depth_(max_depth) {
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  odometry_ =
+      cv::rgbd::RgbdICPOdometry::create(K, static_cast<float>(min_depth), static_cast<float>(max_depth),
+                                        kMaxDepthDiff, kPointsPart, kIterations);
+}
+
+DenseOdometry::~DenseOdometry() = default;
+
+void DenseOdometry::SetKeyframe(int keyframe_id, const ImageRgb8& rgb, const ImageF32& depth_z_m) {
+  keyframe_depth_ = Depth(depth_z_m);
+  keyframe_ = cv::rgbd::OdometryFrame::create(Grey(rgb), keyframe_depth_);
+  odometry_->prepareFrameCache(keyframe_, cv::rgbd::OdometryFrame::CACHE_DST);
+  keyframe_id_ = keyframe_id;
+}
+
+std::optional<DenseAlignment> DenseOdometry::Align(const ImageRgb8& rgb, const ImageF32& depth_z_m,
+                                                   const SE3d& T_keyframe_camera_guess) {
+  if (!keyframe_) return std::nullopt;
+  cv::Ptr<cv::rgbd::OdometryFrame> frame = cv::rgbd::OdometryFrame::create(Grey(rgb), Depth(depth_z_m));
+  cv::Mat init;
+  cv::eigen2cv(Eigen::Matrix4d(T_keyframe_camera_guess.Matrix()), init);
+  cv::Mat Rt;
+  // Rt takes source (this frame) points to the destination (the keyframe).
+  if (!odometry_->compute(frame, keyframe_, Rt, init)) {
+    return std::nullopt;
+  }
+  Eigen::Matrix4d T;
+  cv::cv2eigen(Rt, T);
+  const DenseAlignment a = Agreement(depth_z_m, SE3d::FromMatrix(T));
+  return a;
+}
+
+DenseAlignment DenseOdometry::Agreement(const ImageF32& depth_z_m, const SE3d& T_keyframe_camera) const {
+  DenseAlignment a;
+  a.T_keyframe_camera = T_keyframe_camera;
+  if (keyframe_depth_.empty()) return a;
+  int agree = 0;
+  for (int v = 0; v < depth_z_m.height; v += kAgreementStride) {
+    for (int u = 0; u < depth_z_m.width; u += kAgreementStride) {
+      const float z = depth_z_m.data[static_cast<size_t>(v) * depth_z_m.width + u];
+      if (!(z >= min_depth_ && z <= max_depth_)) continue;
+      const Eigen::Vector3d p_camera((u - camera_.cx) / camera_.fx * z, (v - camera_.cy) / camera_.fy * z, z);
+      const Eigen::Vector3d p_keyframe = T_keyframe_camera * p_camera;
+      if (p_keyframe.z() < min_depth_) continue;
+      const int ku = static_cast<int>(std::lround(camera_.fx * p_keyframe.x() / p_keyframe.z() + camera_.cx));
+      const int kv = static_cast<int>(std::lround(camera_.fy * p_keyframe.y() / p_keyframe.z() + camera_.cy));
+      if (ku < 0 || kv < 0 || ku >= keyframe_depth_.cols || kv >= keyframe_depth_.rows) continue;
+      const float zk = keyframe_depth_.at<float>(kv, ku);
+      if (!(zk >= min_depth_ && zk <= max_depth_)) continue;
+      ++a.compared;
+      if (std::abs(zk - p_keyframe.z()) <= kAgreementRatio * zk + kAgreementOffsetM) ++agree;
+    }
+  }
+  a.agreement = a.compared > 0 ? static_cast<double>(agree) / a.compared : 0.0;
+  return a;
+}
+
+}  // namespace simslam::slam_internal
