@@ -127,7 +127,7 @@ InfoReport InspectDataset(const std::string& dir, const InfoOptions& options) {
     guarded([&] { DescribeSequence(root, "  ", &text); });
   }
   if (report.complete()) {
-    Add(&text, "complete: every file the manifest%s lists is present with its %s\n", pair ? "s" : "",
+    Add(&text, "complete: every file the manifest%s is present with its %s\n", pair ? "s list" : " lists",
         options.hashes ? "size and FNV-1a hash" : "size (hashes not checked: --sizes-only)");
   } else {
     Add(&text, "INCOMPLETE: %zu problem%s (listed on stderr)\n", report.problems.size(),

@@ -33,7 +33,7 @@ TEST_F(InfoTest, CompletePairSummary) {
         "camera: 8x6, fx 4.000000000000001 fy 4.5 cx 3.5 cy 2.5, distortion radtan",
         "depth_sensor/ depth_z from the sensor model (max range 4.5 m)",
         "depth sensor model: model kinect_v1, max_depth 4.5", "GT cloud: 5 points",
-        "complete: every file the manifests lists is present with its size and FNV-1a hash"}) {
+        "complete: every file the manifests list is present with its size and FNV-1a hash"}) {
     EXPECT_NE(t.find(expected), std::string::npos) << "missing: " << expected << "\n" << t;
   }
 }
