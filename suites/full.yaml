@@ -19,7 +19,7 @@ scenarios:
     metrics:
       ate.rmse: {max: 0.03}
       rpe_trans.rmse: {max: 0.03}
-      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03}}
+      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03, rel: 0}}
       ame_nn.rmse: {max: 0.05}
       ame_view.all.rmse: {max: 0.05}
   - name: pair-first-sensor
@@ -27,34 +27,34 @@ scenarios:
     system: {type: slam, depth: sensor}
     metrics:
       ate.rmse: {max: 0.05}
-      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03}}
+      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03, rel: 0}}
   - name: pair-second-gt
     dataset: pair-second
     system: {type: slam, depth: gt}
     repeat: 2
     metrics:
       ate.rmse: {max: 0.03}
-      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03}}
+      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03, rel: 0}}
       ame_nn.rmse: {max: 0.05}
   - name: pair-second-sensor
     dataset: pair-second
     system: {type: slam, depth: sensor}
     metrics:
       ate.rmse: {max: 0.05}
-      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03}}
+      tracked_fraction: {min: 0.95, tolerance: {abs: 0.03, rel: 0}}
   - name: handheld-gt
     dataset: handheld
     system: {type: slam, depth: gt}
     metrics:
       ate.rmse: {max: 0.05}
       kitti.t_err_percent: {}
-      tracked_fraction: {min: 0.9, tolerance: {abs: 0.05}}
+      tracked_fraction: {min: 0.9, tolerance: {abs: 0.05, rel: 0}}
   - name: handheld-sensor-odometry
     dataset: handheld
     system: {type: slam, depth: sensor, options: {loop: {enabled: false}}}
     metrics:
       ate.rmse: {max: 0.08}
-      tracked_fraction: {min: 0.9, tolerance: {abs: 0.05}}
+      tracked_fraction: {min: 0.9, tolerance: {abs: 0.05, rel: 0}}
   - name: explore-slam
     system: {type: explore, config: ../configs/explore/small_apartment.yaml, steps: 300, pose: slam}
     metrics:

@@ -25,7 +25,7 @@ scenarios:
     metrics:
       ate.rmse: {max: 0.05}
       rpe_trans.rmse: {max: 0.05}
-      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03}}
+      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03, rel: 0}}
       ame_nn.rmse: {max: 0.1}
   - name: slam-sensor-second
     dataset: second
@@ -33,7 +33,7 @@ scenarios:
     metrics:
       ate.rmse: {max: 0.1}
       rpe_trans.rmse: {max: 0.1}
-      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03}}
+      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03, rel: 0}}
   - name: external-slam-first
     dataset: first
     # The built-in SLAM as an external system would be plugged in: a shell
@@ -43,7 +43,7 @@ scenarios:
       run: "{simslam} slam {sequence} --out {out} --depth sensor --quiet --force"
     metrics:
       ate.rmse: {max: 0.1}
-      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03}}
+      tracked_fraction: {min: 0.8, tolerance: {abs: 0.03, rel: 0}}
   - name: explore-oracle
     system: {type: explore, config: ../configs/explore/small_apartment.yaml, steps: 150, pose: oracle}
     metrics:
