@@ -30,6 +30,7 @@ run_one() {
   # -timeout: an input taking > 10 s is a hang; -rss_limit_mb: > 2 GB is a finding
   # (a reader allocating what the file cannot hold).
   ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 UBSAN_OPTIONS=print_stacktrace=1 \
+    LSAN_OPTIONS=suppressions="$src/fuzz/lsan.supp" \
     nice -n 10 "$build/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix="$build/artifacts/$t/" \
     "$build/corpus/$t" "$src/fuzz/corpus/$t" >"$log" 2>&1 || rc=$?
