@@ -80,7 +80,8 @@ void RegisterSlamCommand(CLI::App& app) {
   cmd->add_option("--prior-map", args->options.prior_map,
                   "a finished run folder to register this session against (its session_map.bin); "
                   "writes RUN_DIR/merged/ in its frame");
-slower)");
+  cmd->add_flag("--deterministic", args->options.slam.deterministic,
+                "byte-identical outputs on any number of threads (the mapping runs inline; slower)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress bar or warnings on stderr");
   cmd->add_flag("--verbose,-v", args->options.verbose,
                 "one line per frame: tracking state, features, inliers");
@@ -92,7 +93,11 @@ slower)");
     o.depth_provider.refine = !args->no_depth_refine;
     if (!args->camera.empty()) o.camera = ParseCamera(args->camera);
     if (!(o.depth_scale > 0.0)) throw InputError("--depth-scale: must be > 0");
-    if (!o.config_path.empty()) o.slam = ParseSlamOptions(ConfigNode::LoadFile(o.config_path));
+    if (!o.config_path.empty()) {
+      const bool deterministic = o.slam.deterministic;
+      o.slam = ParseSlamOptions(ConfigNode::LoadFile(o.config_path));
+      o.slam.deterministic = o.slam.deterministic || deterministic;
+    }
     o.progress = !args->quiet;
     // A pair (first/ and second/) runs both sessions and merges them; a set
     // of pairs runs each pair; other sequences run one by one, each into the
