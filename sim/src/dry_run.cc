@@ -117,17 +117,6 @@ struct MapFrame {
   int MapHeight() const { return static_cast<int>(std::ceil((max.y() - min.y()) * ppm)); }
 };
 
-void Label(cv::Mat& image, const std::string& text, cv::Point centre, bool boxed) {
-  int baseline = 0;
-  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, kFontScale, 1, &baseline);
-  const cv::Point origin(centre.x - size.width / 2, centre.y + size.height / 2);
-  if (boxed) {
-    cv::rectangle(image, cv::Point(origin.x - 2, origin.y - size.height - 3),
-                  cv::Point(origin.x + size.width + 2, origin.y + baseline), kBackground, cv::FILLED);
-  }
-  cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, kFontScale, kText, 1, cv::LINE_AA);
-}
-
 // Boxed text whose box's upper left corner is `corner`.
 void LabelAt(cv::Mat& image, const std::string& text, cv::Point corner) {
   int baseline = 0;
@@ -304,21 +293,25 @@ cv::Mat DrawPlan(const PlanDrawing& d, int map_px) {
     }
     cv::polylines(image, line, false, kPathColors[k % 2], 2, cv::LINE_AA);
   }
-  for (size_t k = 0; k < d.plan.poses.size(); ++k) {
-    for (const Eigen::Vector2d& j : d.joins[k]) cv::circle(image, frame.ToPixel(j), 9, kJoin, 2, cv::LINE_AA);
-  }
+
   for (size_t k = 0; k < d.plan.poses.size(); ++k) {
     if (d.plan.poses[k].empty()) continue;
     const cv::Scalar& color = kPathColors[k % 2];
     const std::string tag = d.plan.poses.size() > 1 ? std::to_string(k + 1) : "";
     const cv::Point s = frame.ToPixel(d.plan.poses[k].front().T_world_camera.translation().head<2>());
     const cv::Point e = frame.ToPixel(d.plan.poses[k].back().T_world_camera.translation().head<2>());
+    // Names beside the markers (start to the right, end to the left), then
+    // the markers over them, so a path that ends where it began shows both.
+    const std::string end_name = "end" + tag;
+    LabelAt(image, "start" + tag, s + cv::Point(11, -9));
+    LabelAt(image, end_name, e + cv::Point(-15 - TextWidth(end_name), -9));
     cv::rectangle(image, cv::Point(e.x - 6, e.y - 6), cv::Point(e.x + 6, e.y + 6), color, cv::FILLED);
     cv::rectangle(image, cv::Point(e.x - 6, e.y - 6), cv::Point(e.x + 6, e.y + 6), kText, 1);
     cv::circle(image, s, 7, color, cv::FILLED, cv::LINE_AA);
     cv::circle(image, s, 7, kText, 1, cv::LINE_AA);
-    Label(image, "start" + tag, cv::Point(s.x, s.y - 16), true);
-    Label(image, "end" + tag, cv::Point(e.x, e.y + 17), true);
+  }
+  for (size_t k = 0; k < d.plan.poses.size(); ++k) {
+    for (const Eigen::Vector2d& j : d.joins[k]) cv::circle(image, frame.ToPixel(j), 9, kJoin, 2, cv::LINE_AA);
   }
   // Room names in their upper left corners, where paths (which keep to the middle) seldom run.
   for (const Room& room : scene.rooms) {
@@ -388,29 +381,46 @@ void MeasureCosts(const GenerateConfig& config, const DryRunOptions& options, co
   render.seed = Rng(set_seed).Fork(kRenderStream).NextU64();
   const std::unique_ptr<Renderer> renderer = CreateRenderer(config.backend, plan.scene, render);
   const std::vector<StampedPose>& poses = plan.poses[0];
+  const RayTable rays = RayTable::Build(camera);
   Frame frame;
   renderer->Render(camera, poses.front().T_world_camera, &frame);  // warm-up: first-touch costs
-  double render_s = 0.0, encode_s = 0.0, bytes = 0.0;
+  double render_s = 0.0, sensor_s = 0.0, encode_s = 0.0, bytes = 0.0;
   const int n = options.sample_frames;
   for (int i = 0; i < n; ++i) {
     const size_t index = poses.size() * static_cast<size_t>(2 * i + 1) / static_cast<size_t>(2 * n);
+    const SE3d& T_world_camera = poses[index].T_world_camera;
     const Clock::time_point start = Clock::now();
-    renderer->Render(camera, poses[index].T_world_camera, &frame);
+    renderer->Render(camera, T_world_camera, &frame);
     const Clock::time_point rendered = Clock::now();
-    const ImageU16 depth = EncodeDepth(frame.depth_z);
-    const double depth_bytes = static_cast<double>(EncodeImage("d.png", depth).size());
-    bytes += static_cast<double>(EncodeImage("c.png", frame.rgb).size()) + depth_bytes;
-    if (config.output.range)
+    // The sensor models as generate applies them; noisy depth compresses
+    // several times worse than exact depth, so it is encoded, not guessed.
+    std::string sensor_png;
+    if (config.sensor.depth_enabled()) {
+      const ImageF32 noisy = ApplyDepthSensorModel(config.sensor.depth, frame, rays, T_world_camera, index);
+      sensor_png = EncodeImage("s.png", EncodeDepth(noisy));
+    }
+    if (config.sensor.rgb_enabled()) {
+      AutoExposure exposure(config.sensor.rgb.auto_exposure);
+      ApplyRgbSensorModel(config.sensor.rgb, camera, index,
+                          config.sensor.rgb.auto_exposure.enabled ? &exposure : nullptr, &frame);
+    }
+    const Clock::time_point sensed = Clock::now();
+    bytes += static_cast<double>(sensor_png.size());
+    bytes += static_cast<double>(EncodeImage("c.png", frame.rgb).size());
+    bytes += static_cast<double>(EncodeImage("d.png", EncodeDepth(frame.depth_z)).size());
+    if (config.output.range) {
       bytes += static_cast<double>(EncodeImage("r.exr", frame.range, ExrCompression::kNone).size());
+    }
     if (config.output.normals) bytes += static_cast<double>(EncodeImage("n.exr", frame.normal).size());
     if (config.output.instance) bytes += static_cast<double>(EncodeImage("i.png", frame.instance).size());
-    if (config.sensor.depth_enabled()) bytes += depth_bytes;  // a noisy depth PNG compresses about as well
     render_s += std::chrono::duration<double>(rendered - start).count();
-    encode_s += std::chrono::duration<double>(Clock::now() - rendered).count();
+    sensor_s += std::chrono::duration<double>(sensed - rendered).count();
+    encode_s += std::chrono::duration<double>(Clock::now() - sensed).count();
   }
   const double per_pixel = full_pixels / pixels / n;
   summary->renders_per_frame = RendersPerFrame(config.sensor.shutter);
   summary->render_s_per_frame = render_s * per_pixel * summary->renders_per_frame;
+  summary->sensor_s_per_frame = sensor_s * per_pixel;
   summary->encode_s_per_frame = encode_s * per_pixel;
   summary->bytes_per_frame = bytes * per_pixel;
   const std::string ply = (fs::path(scratch) / ".scene_size.ply").string();
@@ -476,12 +486,14 @@ std::string SummaryText(const GenerateConfig& config, const DryRunSummary& s) {
   line("estimated disk: " + Bytes(s.disk_bytes) + " (" + Bytes(s.bytes_per_frame) + " per frame + " +
        Bytes(s.scene_ply_bytes) + " scene.ply per sequence; GT clouds and grids not counted)");
   line("estimated render time: " + Duration(s.time_s) + " on this machine (" +
-       Format("%.3f s", s.render_s_per_frame) + " render + " + Format("%.3f s", s.encode_s_per_frame) +
-       " encode per frame, encode spread over " + std::to_string(s.threads) +
+       Format("%.3f s", s.render_s_per_frame) + " render + " + Format("%.3f s", s.sensor_s_per_frame) +
+       " sensor models + " + Format("%.3f s", s.encode_s_per_frame) +
+       " encode per frame, sensor and encode spread over " + std::to_string(s.threads) +
        " threads; finalization not counted)");
   line("how: " + std::to_string(s.sample_frames) + " frames of the first sequence rendered at " +
        std::to_string(s.sample_width) + "x" + std::to_string(s.sample_height) +
-       " with the config's renderer and encoded as generate does; time and bytes scaled by the pixel count" +
+       " with the config's renderer and sensor models and encoded as generate does; time and bytes scaled by "
+       "the pixel count" +
        (s.renders_per_frame > 1
             ? " and by " + std::to_string(s.renders_per_frame) + " renders per frame (shutter)"
             : std::string()));
@@ -594,7 +606,8 @@ DryRunSummary DryRun(const GenerateConfig& config, const DryRunOptions& options)
   const double sequences = static_cast<double>(sets) * static_cast<double>(summary.sets[0].sequences.size());
   summary.disk_bytes = summary.bytes_per_frame * summary.frames_total + summary.scene_ply_bytes * sequences;
   summary.time_s =
-      summary.frames_total * (summary.render_s_per_frame + summary.encode_s_per_frame / summary.threads);
+      summary.frames_total * (summary.render_s_per_frame +
+                              (summary.sensor_s_per_frame + summary.encode_s_per_frame) / summary.threads);
   summary.plan_s = std::chrono::duration<double>(Clock::now() - start).count();
   summary.text = SummaryText(config, summary);
   WriteFileAtomic((fs::path(options.plan_dir) / "plan.txt").string(), summary.text);

@@ -57,11 +57,14 @@ TEST(DryRunTest, PairPlanMatchesWhatGenerateRenders) {
   // Estimates: positive, and the totals are frames x per frame.
   EXPECT_GT(plan.bytes_per_frame, 0.0);
   EXPECT_GT(plan.render_s_per_frame, 0.0);
+  EXPECT_GT(plan.sensor_s_per_frame, 0.0);  // the test config has Kinect depth and RGB noise
   EXPECT_NEAR(plan.disk_bytes, 2 * kPairFrames * plan.bytes_per_frame + 2 * plan.scene_ply_bytes,
               kRelTol * plan.disk_bytes);
-  EXPECT_NEAR(plan.time_s,
-              2 * kPairFrames * (plan.render_s_per_frame + plan.encode_s_per_frame / plan.threads),
-              kRelTol * plan.time_s);
+  EXPECT_NEAR(
+      plan.time_s,
+      2 * kPairFrames *
+          (plan.render_s_per_frame + (plan.sensor_s_per_frame + plan.encode_s_per_frame) / plan.threads),
+      kRelTol * plan.time_s);
   EXPECT_EQ(plan.sample_width, 40);
   EXPECT_EQ(plan.sample_height, 30);
 

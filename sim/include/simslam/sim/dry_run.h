@@ -59,6 +59,7 @@ struct DryRunSummary {
   double scene_ply_bytes = 0.0;     // per sequence
   double disk_bytes = 0.0;          // all frames + scene.ply files (GT clouds and grids not counted)
   double render_s_per_frame = 0.0;  // at full size, this machine, the renderer's threads
+  double sensor_s_per_frame = 0.0;  // depth and RGB sensor models, one thread (spread like encoding)
   double encode_s_per_frame = 0.0;  // one thread; the pipeline spreads it over the others
   double time_s = 0.0;              // estimated wall time of the render -> write pipeline
   int sample_frames = 0;            // rendered (after a warm-up) at sample_width x sample_height
