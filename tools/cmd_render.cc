@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "parse_args.h"
 #include "simslam/core/camera.h"
+#include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/core/image.h"
 #include "simslam/core/pose.h"
@@ -39,7 +40,11 @@ SE3d ParsePose(const std::string& text) {
   // amplify noise into an arbitrary rotation.
   constexpr double kMinQuaternionNorm = 1e-9;
   if (!(q.norm() > kMinQuaternionNorm)) throw InputError("--pose: quaternion (qx qy qz qw) is zero");
-  return SE3d(q, Eigen::Vector3d(v[0], v[1], v[2]));
+  const Eigen::Vector3d position(v[0], v[1], v[2]);
+  // Embree asserts on rays from ~1e20 m; float meshes lose centimetres past 1e5 m.
+  if (position.cwiseAbs().maxCoeff() > kMaxWorldCoordinate)
+    throw InputError("--pose: x y z must be in [-1e+05, 1e+05] m");
+  return SE3d(q, position);
 }
 
 // Writes every output into a hidden sibling folder, then moves the files

@@ -54,6 +54,13 @@ expect_bad "8000x8000 camera" "big.yaml:3: camera: camera size 8000x8000 is more
 expect_bad "--frames 1e9" "--frames: 1000000000 is outside \[0, 10000000\]" \
   "$simslam" generate "$tmp/ok.yaml" --out "$tmp/out_frames" --frames 1000000000
 
+printf 'scene: {type: procedural, num_rooms: 1, total_area: 16, texture_resolution: 16, seed: 2}\n' >"$tmp/room_scene.yaml"
+expect_bad "pose at 1e20 m" "^simslam: --pose: x y z must be in \[-1e\+05, 1e\+05\] m$" \
+  "$simslam" render "$tmp/room_scene.yaml" --pose "1e20 0 0 0 0 0 1" --camera "32 24 20 20 15.5 11.5" --out "$tmp/far_render"
+expect_bad "render 8000x8000" "--camera: image size 8000x8000 is outside the supported range" \
+  "$simslam" render "$tmp/room_scene.yaml" --pose "1 1 1.2 0 0 0 1" --camera "8000 8000 4000 4000 3999.5 3999.5" \
+  --out "$tmp/big_render"
+
 # --- one stamp, one spelling: at 30 Hz the stamps need nanoseconds, and
 # rgb.txt, depth.txt, associations.txt and the file names wrote 6 decimals
 # where groundtruth.txt wrote 9.
