@@ -278,6 +278,25 @@ TEST_F(ExportTest, MaomapsBagReadBackWithRosbag) {
 }
 #endif
 
+TEST_F(ExportTest, SensorDepthWhenAsked) {
+  ExportOptions options;
+  options.format = "euroc";
+  options.out = Path("sensor");
+  options.depth = DepthSource::kSensor;
+  ExportDataset(Path("pair"), options);
+  const std::string name = std::to_string(seqs_[1].poses[1].t_ns) + ".png";
+  const ImageF32 depth = DecodeDepth(ReadImageU16((dir_ / "sensor/second/mav0/depth0/data" / name).string()));
+  EXPECT_EQ(depth.data, seqs_[1].sensor_depth[1].data);
+  EXPECT_NE(depth.data, seqs_[1].depth[1].data);
+  // A dataset without the sensor model: one line.
+  test::WriteTinySequence(dir_ / "plain", 2, 0.0, 0.0, /*with_sensor=*/false);
+  options.out = Path("plain_out");
+  EXPECT_NE(test::InputErrorMessage([&] {
+              ExportDataset(Path("plain"), options);
+            }).find("no sensor-model depth (depth_sensor/) in this dataset"),
+            std::string::npos);
+}
+
 TEST_F(ExportTest, SingleSequenceExportsAtTheTop) {
   ExportOptions options;
   options.format = "kitti";

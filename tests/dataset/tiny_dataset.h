@@ -19,8 +19,9 @@
 namespace simslam::test {
 
 struct TinySequence {
-  std::vector<StampedPose> poses;  // T_world_camera per frame
-  std::vector<ImageF32> depth;     // metres, as decoded from the written PNG
+  std::vector<StampedPose> poses;      // T_world_camera per frame
+  std::vector<ImageF32> depth;         // metres, as decoded from the written PNG
+  std::vector<ImageF32> sensor_depth;  // depth_sensor/, decoded
   SequenceCalibration calibration;
 };
 
@@ -39,9 +40,10 @@ inline void WriteCloud(const std::filesystem::path& path, int points, float offs
 }
 
 // `frames` frames at 10 Hz from t = `t0_s`, a robot-like path with a
-// little pitch and roll so every rotation axis is exercised.
-inline TinySequence WriteTinySequence(const std::filesystem::path& dir, int frames, double t0_s,
-                                      double yaw0) {
+// little pitch and roll so every rotation axis is exercised; the calibration
+// names depth_sensor/ (written either way) only `with_sensor`.
+inline TinySequence WriteTinySequence(const std::filesystem::path& dir, int frames, double t0_s, double yaw0,
+                                      bool with_sensor = true) {
   namespace fs = std::filesystem;
   TinySequence seq;
   SequenceCalibration& c = seq.calibration;
@@ -55,7 +57,7 @@ inline TinySequence WriteTinySequence(const std::filesystem::path& dir, int fram
   c.camera.coeffs = {0.01, -0.002, 0.0005, 0.0001, 0.0};
   c.camera_height_m = 0.8;
   c.floor_z_m = 0.0;
-  c.has_depth_sensor = true;
+  c.has_depth_sensor = with_sensor;
   c.max_range_m = 4.5;
   c.depth_sensor = {{"model", {"kinect_v1"}}, {"max_depth", {"4.5"}}};
   c.rgb_sensor = {{"tone_map", {"true"}}, {"noise", {"false"}}};
@@ -92,10 +94,14 @@ inline TinySequence WriteTinySequence(const std::filesystem::path& dir, int fram
         depth.data[y * 8 + x] = (x == 0 && y == 0) ? 0.0f : 0.5f + 0.123457f * x + 0.31f * y + 0.01f * i;
     const ImageU16 encoded = EncodeDepth(depth, c.depth_scale);
     seq.depth.push_back(DecodeDepth(encoded, c.depth_scale));
-    for (const char* folder : {"depth", "depth_sensor"}) {
-      WriteImage((dir / folder / (stamp + ".png")).string(), encoded);
-      record(std::string(folder) + "/" + stamp + ".png");
-    }
+    // The sensor model's depth: 2 cm farther, so an export shows which one it took.
+    ImageU16 sensor = encoded;
+    for (uint16_t& v : sensor.data) v = v ? static_cast<uint16_t>(v + 100) : 0;
+    seq.sensor_depth.push_back(DecodeDepth(sensor, c.depth_scale));
+    WriteImage((dir / "depth" / (stamp + ".png")).string(), encoded);
+    WriteImage((dir / "depth_sensor" / (stamp + ".png")).string(), sensor);
+    record("depth/" + stamp + ".png");
+    record("depth_sensor/" + stamp + ".png");
     WriteImage((dir / "rgb" / (stamp + ".png")).string(), rgb);
     record("rgb/" + stamp + ".png");
     rgb_list += stamp + " rgb/" + stamp + ".png\n";
