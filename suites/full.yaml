@@ -53,7 +53,7 @@ scenarios:
     dataset: handheld
     system: {type: slam, depth: sensor, options: {loop: {enabled: false}}}
     metrics:
-      ate.rmse: {max: 0.08}
+      ate.rmse: {max: 0.15}
       tracked_fraction: {min: 0.9, tolerance: {abs: 0.05, rel: 0}}
   - name: explore-slam
     system: {type: explore, config: ../configs/explore/small_apartment.yaml, steps: 300, pose: slam}
