@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <initializer_list>
 #include <memory>
 #include <string_view>
@@ -129,6 +130,35 @@ std::string DescribeSpec(const OIIO::ImageSpec& spec) {
 constexpr int kMaxReadSide = 16384;
 constexpr int64_t kMaxReadPixels = int64_t{8192} * 8192;
 
+// A PNG's chunks must fit in the file: libpng allocates and clears what a
+// chunk's length field claims before reading it, so a 317-byte file with a
+// tEXt chunk "of 1 GB" cost a gigabyte and tens of seconds. Walks the chunk
+// headers (8 bytes each) and throws for a length past the end of the file.
+void CheckPngChunks(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char signature[8] = {};
+  if (!in.read(signature, sizeof signature) || std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) != 0) return;
+  std::error_code ec;
+  const uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return;  // OpenImageIO reports what is wrong with the file
+  uint64_t offset = 8;
+  while (offset + 8 <= size) {
+    unsigned char header[8];
+    in.seekg(static_cast<std::streamoff>(offset));
+    if (!in.read(reinterpret_cast<char*>(header), sizeof header)) return;
+    const uint64_t length = (uint64_t{header[0]} << 24) | (uint64_t{header[1]} << 16) |
+                            (uint64_t{header[2]} << 8) | uint64_t{header[3]};
+    const std::string type(reinterpret_cast<const char*>(header + 4), 4);
+    if (offset + 12 + length > size) {
+      throw InputError(path + ": corrupt PNG: chunk at byte " + std::to_string(offset) + " claims " +
+                       std::to_string(length) + " bytes, the file has " + std::to_string(size - offset - 8) +
+                       " left");
+    }
+    if (type == "IEND") return;
+    offset += 12 + length;
+  }
+}
+
 struct OpenedImage {
   std::unique_ptr<OIIO::ImageInput> input;
   OIIO::ImageSpec spec;
@@ -140,6 +170,7 @@ OpenedImage OpenImage(const std::string& path) {
   // PNG readers premultiply RGBA by default; we want the stored colours.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
+  CheckPngChunks(path);
   OpenedImage opened;
   opened.input = OIIO::ImageInput::open(path, &config);
   if (!opened.input) throw InputError(path + ": cannot read image: " + OneLine(OIIO::geterror()));

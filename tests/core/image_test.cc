@@ -168,7 +168,8 @@ TEST_F(ImageTest, MissingCorruptAndTruncatedFilesAreInputErrors) {
   const auto size = std::filesystem::file_size(Path("cut.png"));
   std::filesystem::resize_file(Path("cut.png"), size / 2);
   const std::string message = InputErrorMessage([&] { ReadImageU16(Path("cut.png")); });
-  EXPECT_THAT(message, HasSubstr(Path("cut.png") + ": corrupt image: "));
+  // Cut inside a chunk: the chunk check says so before libpng reads it.
+  EXPECT_THAT(message, HasSubstr(Path("cut.png") + ": corrupt PNG: chunk at byte "));
   // OpenImageIO stacks libpng's lines; the report must stay one line.
   EXPECT_EQ(message.find('\n'), std::string::npos);
 }
@@ -200,6 +201,14 @@ TEST(DepthEncodingTest, DecodeInvertsEncodeForEveryUnit) {
 
 // Regression (issue 16 hardening): a 68-byte PNG whose header claims
 // 100000x100000 pixels made OpenImageIO allocate 30 GB (bad_alloc, exit 1).
+// Regression (fuzz_png timeout): a 317-byte PNG whose tEXt chunk claims
+// 1023410269 bytes made libpng allocate and clear 1 GB (52 s under ASan).
+TEST_F(ImageTest, ChunkLongerThanTheFileIsRefusedBeforeLibpng) {
+  const std::string path = std::string(SIMSLAM_SOURCE_DIR) + "/tests/data/fuzz/png/text_chunk_claims_1GB.png";
+  EXPECT_THAT(InputErrorMessage([&] { ReadImageRgb8(path); }),
+              HasSubstr(": corrupt PNG: chunk at byte 54 claims 1023410269 bytes, the file has 255 left"));
+}
+
 TEST_F(ImageTest, HeaderClaimingAHugeImageIsRefusedBeforeAllocating) {
   const std::string path =
       std::string(SIMSLAM_SOURCE_DIR) + "/tests/data/fuzz/png/header_claims_100000x100000.png";
