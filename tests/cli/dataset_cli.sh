@@ -26,9 +26,16 @@ for want in "MAOMaps-like pair" "IoU " "first/:" "second/:" "frames: 6" "camera:
 done
 
 # --- every export
+bags=1
 for format in kitti euroc orbslam rtabmap maomaps; do
-  "$simslam" export "$format" "$tmp/pair" --out "$tmp/export_$format" >"$tmp/stdout" 2>"$tmp/stderr" ||
+  if ! "$simslam" export "$format" "$tmp/pair" --out "$tmp/export_$format" >"$tmp/stdout" 2>"$tmp/stderr"; then
+    # A build without librosbag-dev (SIMSLAM_ROSBAG=OFF) says so in one line.
+    if [ "$format" = maomaps ] && grep -q "built without librosbag-dev" "$tmp/stderr"; then
+      bags=0
+      continue
+    fi
     fail "export $format: $(cat "$tmp/stderr")"
+  fi
   grep -q "2 sequences, 12 frames" "$tmp/stdout" || fail "export $format: summary '$(cat "$tmp/stdout")'"
 done
 [ "$(grep -vc '^#' "$tmp/export_kitti/poses/01.txt")" -eq 6 ] || fail "kitti: poses/01.txt is not 6 lines"
@@ -37,16 +44,18 @@ done
 grep -q "^DepthMapFactor: 5000$" "$tmp/export_orbslam/first/orbslam_rgbd.yaml" || fail "orbslam: DepthMapFactor"
 grep -q "rgbd_tum Vocabulary/ORBvoc.txt" "$tmp/export_orbslam/README.md" || fail "orbslam: README command"
 [ -s "$tmp/export_rtabmap/second/calibration.yaml" ] || fail "rtabmap: calibration.yaml"
-for f in first.bag second.bag gt_points_first.txt gt_colors_second.txt gt_poses_first.txt gt_poses_first_timestamps.txt \
-  start_pose_second.txt gt_points_merged.txt gt_points_merged.pcd; do
-  [ -s "$tmp/export_maomaps/$f" ] || fail "maomaps: $f missing"
-done
-[ "$(wc -l <"$tmp/export_maomaps/gt_poses_second.txt")" -eq 6 ] || fail "maomaps: gt_poses_second.txt is not 6 lines"
-if command -v rosbag >/dev/null; then
-  rosbag info "$tmp/export_maomaps/first.bag" >"$tmp/rosbag.txt"
-  for topic in /habitat/rgb/image /habitat/depth/image /habitat/rgb/camera_info /true_pose; do
-    grep -q "$topic .*6 msgs" "$tmp/rosbag.txt" || fail "rosbag info: no 6 messages on $topic: $(cat "$tmp/rosbag.txt")"
+if [ "$bags" = 1 ]; then
+  for f in first.bag second.bag gt_points_first.txt gt_colors_second.txt gt_poses_first.txt gt_poses_first_timestamps.txt \
+    start_pose_second.txt gt_points_merged.txt gt_points_merged.pcd; do
+    [ -s "$tmp/export_maomaps/$f" ] || fail "maomaps: $f missing"
   done
+  [ "$(wc -l <"$tmp/export_maomaps/gt_poses_second.txt")" -eq 6 ] || fail "maomaps: gt_poses_second.txt is not 6 lines"
+  if command -v rosbag >/dev/null; then
+    rosbag info "$tmp/export_maomaps/first.bag" >"$tmp/rosbag.txt"
+    for topic in /habitat/rgb/image /habitat/depth/image /habitat/rgb/camera_info /true_pose; do
+      grep -q "$topic .*6 msgs" "$tmp/rosbag.txt" || fail "rosbag info: no 6 messages on $topic: $(cat "$tmp/rosbag.txt")"
+    done
+  fi
 fi
 
 # --- preview
