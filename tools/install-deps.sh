@@ -13,6 +13,7 @@ packages=(
   python3-torch python3-onnx python3-opencv  # tests/cli/depth_cli.sh: the depth training smoke run
   slurm-wlm munge  # tools/slurm_local.sh: the one-node Slurm proof (ctest slurm.one_node, make test-slurm)
   librosbag-dev libsensor-msgs-dev libgeometry-msgs-dev  # dataset/: export maomaps writes ROS 1 bags (optional: SIMSLAM_ROSBAG)
+  python3-rosbag  # tests/cli/dataset_cli.sh: `rosbag info` reads the exported bags
 )
 
 missing=()
