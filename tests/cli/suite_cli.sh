@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `simslam suite`: bad suite files (one line, exit 2); an external-command
 # scenario whose trajectory is the ground truth with a known noise, so ATE
-# and RPE are known in closed form; the dataset cache (an unchanged spec is
+# and RPE are known in closed form, and a repeated one whose mean and spread
+# are; the dataset cache (an unchanged spec is
 # not generated again, a changed seed is); JUnit XML parsed back; a
 # regression and an improvement against a saved baseline; a run that fails
 # and one that times out. Usage: suite_cli.sh SIMSLAM_BINARY SOURCE_DIR
@@ -24,6 +25,14 @@ cat >"$tmp/noisy_gt.sh" <<'SH'
 #!/bin/sh
 awk -v d="$3" '/^#/ || NF < 8 { next } { n++; s = (n % 2) ? d : -d;
   printf "%s %.9f %s %s %s %s %s %s\n", $1, $2 + s, $3, $4, $5, $6, $7, $8 }' "$1/groundtruth.txt" >"$2/noisy.txt"
+SH
+
+# Run K of a repeated scenario is K*D off ({out} is .../K/run): two runs give
+# ATE D and 2D, mean 1.5D and population spread 0.5D.
+cat >"$tmp/noisy_rep.sh" <<SH
+#!/bin/sh
+k=\$(basename "\$(dirname "\$2")")
+sh $tmp/noisy_gt.sh "\$1" "\$2" "\$(awk -v d="\$3" -v k="\$k" 'BEGIN { print d * k }')"
 SH
 
 # suite_file NAME NOISE [SEED] [EXTRA SCENARIO LINES]: writes $tmp/NAME.yaml
@@ -62,11 +71,15 @@ grep -q "ate.rsme" "$tmp/stderr" || fail "metric message: $(cat "$tmp/stderr")"
 [ ! -e "$tmp/cache" ] || fail "a bad suite file must not create the cache"
 
 # --- Known answer: noise 0.01 m, baseline saved; the dataset is generated once.
-suite_file noise10 0.01
+suite_file noise10 0.01 1 "  - name: repeated
+    dataset: tiny
+    repeat: 2
+    system: {type: command, run: 'sh $tmp/noisy_rep.sh {sequence} {out} 0.01', trajectory: noisy.txt}
+    metrics: {ate.rmse: {max: 0.05}}"
 "$simslam" suite "$tmp/noise10.yaml" --out "$tmp/o10" --cache "$tmp/cache" --save-baseline "$tmp/base.json" \
   >"$tmp/stdout" 2>"$tmp/progress" || fail "noise 0.01 run: $(cat "$tmp/stdout" "$tmp/progress")"
 grep -q "dataset tiny-s1-f12-.*: generated" "$tmp/progress" || fail "progress: $(cat "$tmp/progress")"
-grep -q "\[1/1\] noisy #1: done" "$tmp/progress" || fail "progress: $(cat "$tmp/progress")"
+grep -q "\[[123]/3\] repeated #2: done" "$tmp/progress" || fail "progress: $(cat "$tmp/progress")"
 /usr/bin/python3 - "$tmp/o10/summary.json" "$tmp/base.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -78,6 +91,10 @@ assert abs(m["ate.rmse"]["mean"] - 0.01) < 1e-6, m["ate.rmse"]
 assert abs(m["rpe_trans.rmse"]["mean"] - 0.02) < 1e-6, m["rpe_trans.rmse"]
 assert m["tracked_fraction"]["mean"] == 1.0, m["tracked_fraction"]
 assert sc["runs"][0]["report"] == "runs/noisy/1/report/report.html", sc["runs"][0]
+rep = s["scenarios"][1]["metrics"][0]
+assert rep["n"] == 2 and abs(rep["mean"] - 0.015) < 1e-6 and abs(rep["std"] - 0.005) < 1e-6, rep
+assert abs(rep["min"] - 0.01) < 1e-6 and abs(rep["max"] - 0.02) < 1e-6, rep
+assert [r["dir"] for r in s["scenarios"][1]["runs"]] == ["runs/repeated/1", "runs/repeated/2"]
 b = json.load(open(sys.argv[2]))
 assert b["schema"] == "simslam.suite-baseline/1"
 assert abs(b["scenarios"]["noisy"]["ate.rmse"]["mean"] - 0.01) < 1e-6
