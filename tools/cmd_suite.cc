@@ -28,7 +28,9 @@ void RegisterSuiteCommand(CLI::App& app) {
   cmd->add_option("--out,-o", o.out_dir, "output folder: runs/, junit.xml, summary.json, index.html")
       ->required();
   cmd->add_option("-j,--jobs", o.backend_options.parallel, "runs at once (local backend; default 1)");
-  cmd->add_option("--backend", o.backend, "where the runs execute: local");
+  std::string backends;
+  for (const std::string& name : BackendNames()) backends += (backends.empty() ? "" : ", ") + name;
+  cmd->add_option("--backend", o.backend, "where the runs execute: " + backends + " (default local)");
   cmd->add_option("--backend-option", o.backend_options.extra, "KEY=VALUE for the backend (repeatable)");
   cmd->add_option("--cache", o.cache_dir,
                   "dataset cache folder (default: the suite's cache:, else ~/.cache/simslam/datasets)");
