@@ -1,1 +1,1 @@
-simslam_module(sim simslam_slam simslam_explore simslam_renderer simslam_trajectories simslam_scenes simslam_core TBB::tbb nlohmann_json::nlohmann_json opencv_core opencv_imgproc)
+simslam_module(sim simslam_slam simslam_depth simslam_explore simslam_renderer simslam_trajectories simslam_scenes simslam_core TBB::tbb nlohmann_json::nlohmann_json opencv_core opencv_imgproc)

@@ -19,7 +19,7 @@ void RegisterExploreCommand(CLI::App& app) {
     std::string config;
     ExploreRunOptions options;
     ExploreOverrides overrides;
-    std::string policy, agent, pose, actions, seeds;
+    std::string policy, agent, pose, actions, seeds, depth, depth_model;
     int steps = 0;
     uint64_t seed = 0;
     bool quiet = false;
@@ -40,12 +40,17 @@ void RegisterExploreCommand(CLI::App& app) {
   auto* seed = cmd->add_option("--seed", args->seed, "run seed and procedural scene seed alike");
   auto* actions = cmd->add_option("--actions", args->actions,
                                   "discrete (0.25 m / 10 deg) or continuous (v/omega at 10 Hz)");
+  auto* depth = cmd->add_option("--depth", args->depth,
+                                "what the SLAM sees: gt, sensor (the config's sensor.depth model) or mono");
+  auto* depth_model =
+      cmd->add_option("--depth-model", args->depth_model,
+                      "--depth mono: the ONNX depth network (depth/models/fastdepth_sim.onnx)");
   cmd->add_option("--seeds", args->seeds,
                   "batch: scene seeds, e.g. 100-109 or 1,5,7; writes table.md and table.json");
   cmd->add_flag("--record", args->options.record, "also write RUN/sequence, a TUM-layout dataset of the run");
   cmd->add_flag("--force", args->options.force, "write into a non-empty folder that is not an explore run");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress line");
-  cmd->callback([args, policy, agent, pose, steps, seed, actions] {
+  cmd->callback([args, policy, agent, pose, steps, seed, actions, depth, depth_model] {
     ExploreOverrides& o = args->overrides;
     if (*policy) o.policy = args->policy;
     if (*agent) o.agent = args->agent;
@@ -53,6 +58,8 @@ void RegisterExploreCommand(CLI::App& app) {
     if (*steps) o.steps = args->steps;
     if (*seed) o.seed = args->seed;
     if (*actions) o.actions = args->actions;
+    if (*depth) o.depth = args->depth;
+    if (*depth_model) o.depth_model = args->depth_model;
     args->options.progress = !args->quiet;
     const ExploreConfig config = LoadExploreConfig(args->config, o);
     const auto print = [&](const std::string& dir, const ExploreSummary& s) {

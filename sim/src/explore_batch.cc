@@ -109,6 +109,7 @@ ExploreBatchSummary RunExploreBatch(const ExploreConfig& config, const std::vect
   json["config"] = fs::path(config.path).filename().string();
   json["policy"] = config.policy;
   json["pose"] = PoseSourceName(config.pose);
+  json["depth"] = config.depth_source;
   json["actions"] = ActionModeName(config.actions);
   json["steps_budget"] = config.steps;
   json["seeds"] = seeds;
@@ -136,9 +137,9 @@ ExploreBatchSummary RunExploreBatch(const ExploreConfig& config, const std::vect
   if (seeds.size() > 1)
     seed_text += " .. " + std::to_string(seeds.back()) + " (" + std::to_string(seeds.size()) + ")";
   std::string md = "# simslam explore: " + fs::path(config.path).filename().string() + "\n\n";
-  md += "policy " + config.policy + ", pose " + PoseSourceName(config.pose) + ", " +
-        ActionModeName(config.actions) + " actions, " + std::to_string(config.steps) +
-        " steps, scene seeds " + seed_text + "\n\n";
+  md += "policy " + config.policy + ", pose " + PoseSourceName(config.pose) + ", depth " +
+        config.depth_source + ", " + ActionModeName(config.actions) + " actions, " +
+        std::to_string(config.steps) + " steps, scene seeds " + seed_text + "\n\n";
   md += "| coverage (%) | collisions | ATE (m) | steps to 90 % | grid IoU |\n|---|---|---|---|---|\n";
   md += "| " + Cell(c, 100.0, 1) + " | " + Cell(k, 1.0, 2) + " | " +
         (config.pose == PoseSource::kSlam ? Cell(a, 1.0, 3) : std::string("- (oracle)")) + " | " +

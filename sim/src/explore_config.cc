@@ -62,6 +62,15 @@ void ParseSensor(const ConfigNode& node, SensorModelOptions* depth) {
   if (!depth->IsValid(&why)) d.Fail(why);
 }
 
+// depth: {source: gt|sensor|mono, model: PATH (relative to the config), refine: bool}
+void ParseDepth(const ConfigNode& node, ExploreConfig* config) {
+  node.ExpectKeys({"source", "model", "refine"});
+  config->depth_source = node.Get<std::string>("source", config->depth_source);
+  if (node.Has("model"))
+    config->depth_provider.model_path = node.ResolvePath(node["model"].As<std::string>());
+  config->depth_provider.refine = node.Get<bool>("refine", config->depth_provider.refine);
+}
+
 void ParseRobot(const ConfigNode& node, RobotOptions* robot) {
   node.ExpectKeys({"radius", "height", "obstacle_min_height", "camera_height", "forward_step",
                    "turn_step_deg", "max_speed", "max_angular_speed_deg", "max_acceleration",
@@ -202,6 +211,16 @@ bool ExploreConfig::IsValid(std::string* why) const {
   if (!camera.IsValid(&reason)) return Fail(why, "camera." + reason);
   if (!render.IsValid(&reason)) return Fail(why, "renderer." + reason);
   if (!depth_sensor.IsValid(&reason)) return Fail(why, "sensor.depth." + reason);
+  if (depth_source != "gt" && depth_source != "sensor" && depth_source != "mono")
+    return Fail(why, "depth.source: unknown source '" + depth_source + "' (gt, sensor or mono)");
+  if (depth_source == "sensor" && depth_sensor.model == "none")
+    return Fail(
+        why, "depth.source: sensor needs a depth sensor model (sensor.depth.model: kinect_v1 or icl_nuim)");
+  if (!depth_provider.IsValid(&reason)) return Fail(why, "depth." + reason);
+  if (depth_source == "mono" && depth_provider.model_path.empty())
+    return Fail(why,
+                "depth.source: mono needs the network (depth.model or --depth-model, e.g. "
+                "depth/models/fastdepth_sim.onnx)");
   if (!robot.IsValid(&reason)) return Fail(why, "robot." + reason);
   if (!scoring.IsValid(&reason)) return Fail(why, "scoring." + reason);
   if (!(scoring.floor_tolerance < robot.obstacle_min_height)) {
@@ -222,7 +241,7 @@ ExploreConfig LoadExploreConfig(const std::string& path, const ExploreOverrides&
   const ConfigNode root = ConfigNode::LoadFile(path);
   config.text = ReadFileBytes(path);
   root.ExpectKeys({"scene", "camera", "renderer", "sensor", "robot", "actions", "policy", "pose", "steps",
-                   "seed", "deterministic", "slam", "scoring"});
+                   "seed", "deterministic", "slam", "scoring", "depth"});
   const ConfigNode scene = root["scene"];
   if (scene.IsNull()) root.Fail("missing required key 'scene'");
   if (!scene.IsMap()) scene.Fail("expected a map with a scene 'type' (the keys of configs/scenes/*.yaml)");
@@ -232,6 +251,9 @@ ExploreConfig LoadExploreConfig(const std::string& path, const ExploreOverrides&
   if (root.Has("camera")) config.camera = ParseCamera(root["camera"]);
   if (root.Has("renderer")) ParseRenderer(root["renderer"], &config);
   if (root.Has("sensor")) ParseSensor(root["sensor"], &config.depth_sensor);
+  // A depth sensor model in the config is what the SLAM sees unless depth.source says otherwise.
+  if (config.depth_sensor.model != "none") config.depth_source = "sensor";
+  if (root.Has("depth")) ParseDepth(root["depth"], &config);
   if (root.Has("robot")) ParseRobot(root["robot"], &config.robot);
   std::string actions = root.Get<std::string>("actions", "discrete");
   std::string pose = root.Get<std::string>("pose", "slam");
@@ -255,6 +277,8 @@ ExploreConfig LoadExploreConfig(const std::string& path, const ExploreOverrides&
       throw InputError("--steps: must be in [1, 10000000]");
     config.steps = *overrides.steps;
   }
+  if (overrides.depth) config.depth_source = *overrides.depth;
+  if (overrides.depth_model) config.depth_provider.model_path = *overrides.depth_model;
   if (overrides.seed) {
     config.seed = *overrides.seed;
     config.scene_seed = *overrides.seed;

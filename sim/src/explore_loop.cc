@@ -371,9 +371,21 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     depth_sensor.seed = Rng(config.seed).Fork(kDepthSensorStream).NextU64();
     const bool use_sensor = depth_sensor.model != "none";
 
+    const std::unique_ptr<DepthProvider> depth_provider =
+        CreateDepthProvider(config.depth_source, config.camera, config.depth_provider);
     const bool slam_pose = config.pose == PoseSource::kSlam;
     std::unique_ptr<SlamSystem> slam;
-    if (slam_pose) slam = std::make_unique<SlamSystem>(config.camera, config.slam, robot.camera_height);
+    if (slam_pose) {
+      SlamOptions slam_options = config.slam;
+      // A slam: file states its own depth noise; the built-in defaults are a
+      // depth sensor's, so a network's replace them.
+      const std::optional<DepthNoise> noise = depth_provider->Noise();
+      if (noise && config.slam_config.empty()) {
+        slam_options.tracking.depth_sigma_m = noise->sigma_m;
+        slam_options.tracking.depth_sigma_growth = noise->sigma_growth;
+      }
+      slam = std::make_unique<SlamSystem>(config.camera, slam_options, robot.camera_height);
+    }
     const std::unique_ptr<ExplorationPolicy> policy = CreatePolicy(config.policy, config.policy_options);
     std::optional<sim_internal::SequenceRecorder> recorder;
     if (options.record) recorder.emplace(Join(dir, "sequence"), config, depth_sensor.seed);
@@ -406,7 +418,10 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
           use_sensor
               ? ApplyDepthSensorModel(depth_sensor, frame, rays, T_world_camera, static_cast<uint64_t>(step))
               : ImageF32();
-      const ImageF32& depth_m = use_sensor ? depth_seen : frame.depth_z;
+      const ImageF32 depth_m =
+          depth_provider->Depth(frame.rgb, !depth_provider->UsesSequenceDepth() ? ImageF32()
+                                           : config.depth_source == "sensor"    ? depth_seen
+                                                                                : frame.depth_z);
 
       ExploreObservation observation;
       observation.step = step;
@@ -558,6 +573,7 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     metrics["config"] = {{"file", fs::path(config.path).filename().string()},
                          {"policy", config.policy},
                          {"pose", PoseSourceName(config.pose)},
+                         {"depth", config.depth_source},
                          {"actions", ActionModeName(config.actions)},
                          {"seed", config.seed},
                          {"scene_seed", config.scene_seed},
@@ -590,8 +606,8 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     metrics["recorded"] = options.record ? Json("sequence") : Json(nullptr);
 
     std::vector<std::pair<std::string, std::string>> table = {
-        {"policy / pose / actions",
-         config.policy + " / " + PoseSourceName(config.pose) + " / " + ActionModeName(config.actions)},
+        {"policy / pose / actions / depth", config.policy + " / " + PoseSourceName(config.pose) + " / " +
+                                                ActionModeName(config.actions) + " / " + config.depth_source},
         {"steps", std::to_string(summary.steps) + " (" + summary.reason + ")"},
         {"explorable area", Fixed(summary.explorable_m2, 2) + " m2"},
         {"coverage", Fixed(100.0 * summary.coverage, 1) + " % (" + Fixed(summary.coverage_m2, 2) + " m2)"},

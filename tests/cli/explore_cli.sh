@@ -105,4 +105,20 @@ PY
 sed "s/^  camera_height: 0.8 .*/  camera_height: 0.8\n  start: [$start, 0]/" "$config" >"$tmp/wall.yaml"
 expect_bad "start in a wall" "robot.start: .*inside" "$tmp/wall.yaml" --out "$tmp/wall" --steps 5 -q
 expect_incomplete "start in a wall" "$tmp/wall"
+# Monocular depth in the loop: the SLAM and the obstacle layer see the
+# shipped network's depth; 60 steps still track and stay near the truth
+# (measured: ATE 0.08 m, against 0.006 m with exact depth), and the run
+# says which depth.
+model="$src/depth/models/fastdepth_sim.onnx"
+"$simslam" explore "$config" --out "$tmp/mono" --steps 60 --depth mono --depth-model "$model" -q >"$tmp/stdout"
+/usr/bin/python3 - "$tmp/mono/metrics.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["complete"] is True and m["config"]["depth"] == "mono", m["config"]
+assert m["ate_rmse_m"] is not None and m["ate_rmse_m"] < 0.3, m["ate_rmse_m"]
+PY
+expect_bad "mono without a model" "depth.source: mono needs the network" "$config" --out "$tmp/nomodel" --depth mono -q
+expect_bad "sensor without a sensor model" "depth.source: sensor needs a depth sensor model" "$config" \
+  --out "$tmp/nosensor" --depth sensor -q
+expect_bad "unknown depth source" "depth.source: unknown source 'lidar'" "$config" --out "$tmp/lidar" --depth lidar -q
 echo "explore_cli: ok"

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "simslam/core/camera.h"
@@ -34,6 +35,13 @@ struct DepthProviderOptions {
   bool IsValid(std::string* why) const;
 };
 
+// How far a provider's depth can be trusted, in SlamOptions' form sigma(z) =
+// sigma_m + sigma_growth (z - 0.4)^2, for a SLAM that weighs depth residuals.
+struct DepthNoise {
+  double sigma_m = 0.0;
+  double sigma_growth = 0.0;
+};
+
 class DepthProvider {
  public:
   virtual ~DepthProvider() = default;
@@ -42,6 +50,9 @@ class DepthProvider {
   // Whether Depth() needs the depth channel the sequence holds for the frame
   // (gt and sensor do; mono reads only the RGB).
   virtual bool UsesSequenceDepth() const = 0;
+  // The noise to weigh this depth with; none when the SLAM's own depth
+  // sensor model applies (gt, sensor).
+  virtual std::optional<DepthNoise> Noise() const { return std::nullopt; }
   // depth_z in metres at the camera's resolution, 0 = no valid depth.
   // `sequence_depth_z` is the sequence's depth of this frame (empty for
   // mono). InputError when an image does not match the camera.

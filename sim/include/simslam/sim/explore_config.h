@@ -10,6 +10,7 @@
 #include <string>
 
 #include "simslam/core/camera.h"
+#include "simslam/depth/depth_provider.h"
 #include "simslam/explore/policy.h"
 #include "simslam/renderer/renderer.h"
 #include "simslam/renderer/sensor.h"
@@ -68,7 +69,12 @@ struct ExploreConfig {
   CameraModel camera = CameraModel::FromHfov(320, 240, 1.5707963267948966);  // 320x240, hfov 90 deg
   std::string backend = "embree";
   RenderOptions render = RenderOptions::Preset("fast");
-  SensorModelOptions depth_sensor;  // model none: the SLAM gets exact depth
+  SensorModelOptions depth_sensor;  // model none: no depth sensor model
+  // What the SLAM and the policy's obstacle layer see as depth: gt (exact),
+  // sensor (depth_sensor's noisy depth; the default when it has a model) or
+  // mono (the network of depth_provider.model_path, from the RGB alone).
+  std::string depth_source = "gt";
+  DepthProviderOptions depth_provider;
   RobotOptions robot;
   ActionMode actions = ActionMode::kDiscrete;
   std::string policy = "frontier";  // frontier | random | external
@@ -87,12 +93,14 @@ struct ExploreConfig {
 };
 
 struct ExploreOverrides {
-  std::optional<std::string> policy;   // --policy
-  std::optional<std::string> agent;    // --agent (external policy's command)
-  std::optional<std::string> pose;     // --pose
-  std::optional<std::string> actions;  // --actions
-  std::optional<int> steps;            // --steps
-  std::optional<uint64_t> seed;        // --seed: run seed and scene seed alike
+  std::optional<std::string> policy;       // --policy
+  std::optional<std::string> agent;        // --agent (external policy's command)
+  std::optional<std::string> pose;         // --pose
+  std::optional<std::string> actions;      // --actions
+  std::optional<int> steps;                // --steps
+  std::optional<uint64_t> seed;            // --seed: run seed and scene seed alike
+  std::optional<std::string> depth;        // --depth
+  std::optional<std::string> depth_model;  // --depth-model (relative to the working folder)
 };
 
 // Parses CONFIG.yaml (+ overrides); InputError "file:line: key: problem".
