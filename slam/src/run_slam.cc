@@ -27,14 +27,6 @@ namespace fs = std::filesystem;
 // lowest large surface a ground robot or hand-held camera sees.
 constexpr double kFloorPercentile = 0.02;
 
-// The depth noise the SLAM weighs mono depth with, sigma(z) = a + b (z -
-// 0.4)^2 as in SlamOptions (docs/depth.md): the network errs by ~15-20 % of
-// depth (held-out AbsRel), not by a depth sensor's millimetres. With the
-// sensor's sigma, bundle adjustment trusted the network's depth over the
-// image and the demo sequence tracked 41 % of its frames; with these, 98 %.
-constexpr double kMonoDepthSigmaM = 0.05;
-constexpr double kMonoDepthSigmaGrowth = 0.03;
-
 double Percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0.0;
   const size_t k = std::min(values.size() - 1, static_cast<size_t>(q * static_cast<double>(values.size())));
@@ -258,9 +250,10 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   // A --config states its own depth noise; the built-in defaults are a
   // depth sensor's, so the network's replace them.
   SlamOptions slam_options = options.slam;
-  if (!provider->UsesSequenceDepth() && options.config_path.empty()) {
-    slam_options.tracking.depth_sigma_m = kMonoDepthSigmaM;
-    slam_options.tracking.depth_sigma_growth = kMonoDepthSigmaGrowth;
+  const std::optional<DepthNoise> noise = provider->Noise();
+  if (noise && options.config_path.empty()) {
+    slam_options.tracking.depth_sigma_m = noise->sigma_m;
+    slam_options.tracking.depth_sigma_growth = noise->sigma_growth;
   }
   SlamSystem slam(camera, slam_options, camera_height);
   SessionRecorder recorder(camera, slam_options);
