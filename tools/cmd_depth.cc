@@ -65,9 +65,7 @@ void RunDepth(DepthArgs& args) {
       // datasets that is the GT depth's name too, which eval depth matches by.
       const std::string name = "depth/" + fs::path(frame.rgb_path).filename().string();
       WriteImage((out / name).string(), EncodeDepth(depth_z));
-      char line[64];
-      std::snprintf(line, sizeof(line), "%.6f ", NsToSeconds(frame.t_rgb_ns));
-      list += line + name + "\n";
+      list += FormatStamp(frame.t_rgb_ns) + " " + name + "\n";
       progress.Advance();
     }
   }

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "config_checks.h"
+#include "config_include.h"
 #include "simslam/core/config.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
@@ -239,11 +240,12 @@ ExploreConfig LoadExploreConfig(const std::string& path, const ExploreOverrides&
   ExploreConfig config;
   config.path = path;
   const ConfigNode root = ConfigNode::LoadFile(path);
-  config.text = ReadFileBytes(path);
+  config.text = config_include::WithNamedFiles(ReadFileBytes(path), root, {"scene"});
   root.ExpectKeys({"scene", "camera", "renderer", "sensor", "robot", "actions", "policy", "pose", "steps",
                    "seed", "deterministic", "slam", "scoring", "depth"});
-  const ConfigNode scene = root["scene"];
-  if (scene.IsNull()) root.Fail("missing required key 'scene'");
+  if (root["scene"].IsNull()) root.Fail("missing required key 'scene'");
+  // Inline, or the scene YAML it names (configs/scenes/*.yaml).
+  const ConfigNode scene = config_include::Section(root, "scene");
   if (!scene.IsMap()) scene.Fail("expected a map with a scene 'type' (the keys of configs/scenes/*.yaml)");
   config.scene_procedural = scene.Require<std::string>("type") == "procedural";
   config.scene_seed = scene.Get<uint64_t>("seed", ProceduralOptions{}.seed);

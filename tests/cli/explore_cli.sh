@@ -105,6 +105,24 @@ PY
 sed "s/^  camera_height: 0.8 .*/  camera_height: 0.8\n  start: [$start, 0]/" "$config" >"$tmp/wall.yaml"
 expect_bad "start in a wall" "robot.start: .*inside" "$tmp/wall.yaml" --out "$tmp/wall" --steps 5 -q
 expect_incomplete "start in a wall" "$tmp/wall"
+# A config may name its scene's YAML file instead of repeating it: the same
+# scene, so the same explorable area and the same oracle run.
+/usr/bin/python3 - "$config" "$tmp" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines(keepends=True)
+start = next(i for i, l in enumerate(lines) if l.startswith("scene:"))
+end = next(i for i in range(start + 1, len(lines)) if not lines[i].startswith(" "))
+open(sys.argv[2] + "/scene.yaml", "w").write("".join(lines[start:end]))
+open(sys.argv[2] + "/named.yaml", "w").write("".join(lines[:start] + ["scene: scene.yaml\n"] + lines[end:]))
+PY
+"$simslam" explore "$config" --out "$tmp/inline" --steps 10 --pose oracle -q >/dev/null
+"$simslam" explore "$tmp/named.yaml" --out "$tmp/named" --steps 10 --pose oracle -q >/dev/null
+/usr/bin/python3 - "$tmp/inline/metrics.json" "$tmp/named/metrics.json" <<'PY' || fail "named scene file: not the inline scene"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+assert a["explorable_m2"] == b["explorable_m2"] and a["coverage"] == b["coverage"], (a["explorable_m2"], b["explorable_m2"])
+PY
+
 # Monocular depth in the loop: the SLAM and the obstacle layer see the
 # shipped network's depth; 60 steps still track and stay near the truth
 # (measured: ATE 0.08 m, against 0.006 m with exact depth), and the run
