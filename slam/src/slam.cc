@@ -386,17 +386,25 @@ struct SlamSystem::Impl {
   // map points' depths to the frame's (already scaled) depths at them
   // updates the scale, and the frame's depths take the correction.
   void CorrectDepthScale(Features& f, const Matches& matches, const SE3d& T_world_camera) {
+    const std::optional<double> correction = MedianDepthRatio(f, matches, T_world_camera);
+    if (!correction) return;
+    depth_scale *= *correction;
+    for (float& z : f.depth) z *= static_cast<float>(*correction);
+  }
+
+  // The median of the matched map points' depths in the camera over the
+  // frame's depths at them; none with fewer than min_inliers such pairs.
+  std::optional<double> MedianDepthRatio(const Features& f, const Matches& matches,
+                                         const SE3d& T_world_camera) const {
     const SE3d T_camera_world = T_world_camera.Inverse();
     std::vector<double> ratios;
     for (const auto& [kp, pid] : matches) {
       const double z_map = (T_camera_world * points[pid].p_world).z();
       if (f.depth[kp] > 0.0f && z_map > 0.0) ratios.push_back(z_map / f.depth[kp]);
     }
-    if (static_cast<int>(ratios.size()) < o.tracking.min_inliers) return;
+    if (static_cast<int>(ratios.size()) < o.tracking.min_inliers) return std::nullopt;
     std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-    const double correction = ratios[ratios.size() / 2];
-    depth_scale *= correction;
-    for (float& z : f.depth) z *= static_cast<float>(correction);
+    return ratios[ratios.size() / 2];
   }
 
   // depth_scale_correction before tracking: a depth whose scale jumped
@@ -405,18 +413,10 @@ struct SlamSystem::Impl {
   // map's depths under the predicted pose to its depths at the matches.
   void RescaleToMap(Features& f, const SE3d& predicted) {
     const Matches matches = SearchByProjection(f, LocalPoints(), predicted, o.tracking.search_radius_px);
-    const SE3d T_camera_world = predicted.Inverse();
-    std::vector<double> ratios;
-    for (const auto& [kp, pid] : matches) {
-      const double z_map = (T_camera_world * points[pid].p_world).z();
-      if (f.depth[kp] > 0.0f && z_map > 0.0) ratios.push_back(z_map / f.depth[kp]);
-    }
-    if (static_cast<int>(ratios.size()) < o.tracking.min_inliers) return;
-    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-    const double correction = ratios[ratios.size() / 2];
-    if (std::abs(correction - 1.0) < kMaxUntrackedScaleChange) return;
-    depth_scale *= correction;
-    for (float& z : f.depth) z *= static_cast<float>(correction);
+    const std::optional<double> correction = MedianDepthRatio(f, matches, predicted);
+    if (!correction || std::abs(*correction - 1.0) < kMaxUntrackedScaleChange) return;
+    depth_scale *= *correction;
+    for (float& z : f.depth) z *= static_cast<float>(*correction);
   }
 
   static ImageF32 Scaled(const ImageF32& depth, double scale) {
