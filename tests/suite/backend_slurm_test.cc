@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "test_support.h"
+#include "shell_job_test.h"
 
 namespace simslam {
 namespace {
@@ -20,17 +20,8 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-class SlurmBackendTest : public test::TempDirTest {
+class SlurmBackendTest : public test::ShellJobTest {
  protected:
-  Job ShellJob(const std::string& name, std::vector<std::string> lines, double timeout_s = 0.0) {
-    Job job;
-    job.name = name;
-    job.work_dir = dir_.string();
-    job.log_path = Path(name + ".log");
-    job.timeout_s = timeout_s;
-    for (const std::string& l : lines) job.commands.push_back({"/bin/sh", "-c", l});
-    return job;
-  }
   // Runs the job's batch script the way slurmd would (in work_dir, output
   // appended to the log) and reads the result back.
   JobResult RunScript(const Job& job) {

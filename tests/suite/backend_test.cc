@@ -9,26 +9,15 @@
 #include <chrono>
 #include <set>
 
+#include "shell_job_test.h"
 #include "simslam/core/fs.h"
-#include "test_support.h"
 
 namespace simslam {
 namespace {
 
 using ::testing::HasSubstr;
 
-class LocalBackendTest : public test::TempDirTest {
- protected:
-  Job ShellJob(const std::string& name, std::vector<std::string> lines, double timeout_s = 0.0) {
-    Job job;
-    job.name = name;
-    job.work_dir = dir_.string();
-    job.log_path = Path(name + ".log");
-    job.timeout_s = timeout_s;
-    for (const std::string& l : lines) job.commands.push_back({"/bin/sh", "-c", l});
-    return job;
-  }
-};
+class LocalBackendTest : public test::ShellJobTest {};
 
 TEST_F(LocalBackendTest, RunsInOrderInTheWorkFolderAndStopsAtTheFirstFailure) {
   auto backend = CreateBackend("local", {.parallel = 1});
