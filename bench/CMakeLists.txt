@@ -17,7 +17,9 @@ foreach(name generate slam explore_loop)
     target_link_libraries(bench_${name} PRIVATE simslam_sim)
   endif()
 endforeach()
-# The depth bench loads the shipped model from the source tree.
-if(TARGET bench_depth)
-  target_compile_definitions(bench_depth PRIVATE SIMSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
+# The depth bench loads the shipped model, the generate bench a shipped config, from the source tree.
+foreach(name depth generate)
+  if(TARGET bench_${name})
+    target_compile_definitions(bench_${name} PRIVATE SIMSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endif()
+endforeach()

@@ -5,7 +5,8 @@
 // real sequence. Counters: frames
 // per second of the render -> write pipeline and of the whole run, where the
 // thread time goes (render / sensor / encode+write) and the finalize step, and
-// the dataset's size per frame.
+// the dataset's size per frame. And the dry run of the shipped MAOMaps-like
+// config.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "simslam/core/fs.h"
+#include "simslam/sim/dry_run.h"
 #include "simslam/sim/generate.h"
 
 namespace simslam {
@@ -80,6 +82,21 @@ BENCHMARK(BM_Generate)
     ->Args({320, 240, 600})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
+
+// `generate configs/maomaps_like.yaml --dry-run`: 20 scenes, the pair search
+// over their tours (IoU estimates by ray casting), the plan images and the
+// sample renders behind the cost estimates. Target: < 10 s on 2 cores.
+void BM_DryRunMaomapsLike(benchmark::State& state) {
+  const GenerateConfig config = LoadGenerateConfig(SIMSLAM_SOURCE_DIR "/configs/maomaps_like.yaml", {});
+  const fs::path dir = fs::temp_directory_path() / ("simslam_dry_run_bench_" + std::to_string(::getpid()));
+  DryRunOptions options;
+  options.plan_dir = dir.string();
+  int sets = 0;
+  for (auto _ : state) sets = static_cast<int>(DryRun(config, options).sets.size());
+  state.counters["sets"] = sets;
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_DryRunMaomapsLike)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 }  // namespace simslam

@@ -557,11 +557,8 @@ DryRunSummary DryRun(const GenerateConfig& config, const DryRunOptions& options)
             poses.size() > 1 &&
             (poses.back().T_world_camera.translation() - poses.front().T_world_camera.translation()).norm() <
                 kJoinRadius;
-        if (config.pair.enabled) {
-          // Twice the pair choice's ray stride: a quarter of its rays draws the same areas.
-          drawing.cells.push_back(EstimateObservedCells(
-              poses, config.camera, *plan->checker, 2 * config.pair.ray_stride, config.pair.iou_resolution));
-        }
+        if (config.pair.enabled)  // the cells behind the pair's IoU estimate
+          drawing.cells.push_back(q == 0 ? plan->choice.first_cells : plan->choice.second_cells);
         char legend[512];
         std::snprintf(legend, sizeof legend, "%s: %d frames, %.1f m, %.1f s, %d loop join(s)%s",
                       seq.name.c_str(), seq.frames, seq.length_m, seq.duration_s, seq.loop_joins,

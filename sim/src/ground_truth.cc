@@ -382,7 +382,9 @@ std::vector<uint64_t> ObservedCells(const std::vector<Eigen::Vector3f>& points_w
   for (const Eigen::Vector3f& p : points_world) {
     const auto x = static_cast<int64_t>(std::floor(p.x() / resolution)) + kCellOffset;
     const auto y = static_cast<int64_t>(std::floor(p.y() / resolution)) + kCellOffset;
-    cells.push_back((static_cast<uint64_t>(x) << 32) | static_cast<uint64_t>(y & 0xffffffff));
+    const uint64_t cell = (static_cast<uint64_t>(x) << 32) | static_cast<uint64_t>(y & 0xffffffff);
+    // Neighbouring points mostly share a cell: dropping repeats early keeps the sort short.
+    if (cells.empty() || cells.back() != cell) cells.push_back(cell);
   }
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "simslam/core/error.h"
 #include "simslam/core/rng.h"
@@ -17,6 +18,10 @@ namespace {
 // The estimate samples rays, the clouds every pixel: accept estimates this
 // far inside the range so the rendered pair lands in it too.
 constexpr double kIouMargin = 0.02;
+// A pose adds to the estimate once the camera has moved or turned this much
+// from the last pose that did: nearer views see the same cells.
+constexpr double kEstimateStep = 0.1;                           // m
+constexpr double kEstimateTurn = 5.0 * std::numbers::pi / 180;  // rad
 
 std::vector<StampedPose> Cut(std::vector<StampedPose> poses, int max_frames) {
   if (max_frames > 0 && poses.size() > static_cast<size_t>(max_frames))
@@ -40,19 +45,41 @@ std::vector<uint64_t> EstimateObservedCells(const std::vector<StampedPose>& pose
     for (int x = stride / 2; x < camera.width; x += stride)
       pixels.push_back(static_cast<size_t>(y) * camera.width + x);
   }
-  std::vector<std::vector<Eigen::Vector3f>> hits(poses.size());
-  tbb::parallel_for(size_t{0}, poses.size(), [&](size_t i) {
-    const SE3d& T_world_camera = poses[i].T_world_camera;
-    for (size_t pixel : pixels) {
-      const Eigen::Vector3d direction = T_world_camera.quaternion() * rays.directions[pixel].cast<double>();
-      if (const std::optional<RayHit> hit = checker.CastRay(T_world_camera.translation(), direction)) {
-        hits[i].push_back((T_world_camera.translation() + hit->distance * direction).cast<float>());
-      }
+  std::vector<const SE3d*> views;
+  for (const StampedPose& pose : poses) {
+    const SE3d& T_world_camera = pose.T_world_camera;
+    if (!views.empty()) {
+      const SE3d T_last_camera = views.back()->Inverse() * T_world_camera;
+      if (T_last_camera.translation().norm() < kEstimateStep &&
+          Eigen::AngleAxisd(T_last_camera.quaternion()).angle() < kEstimateTurn)
+        continue;
     }
+    views.push_back(&T_world_camera);
+  }
+  // Cells per view (a few hundred), merged at the end: the same set as the
+  // cells of all hit points, without holding every hit.
+  std::vector<std::vector<uint64_t>> frame_cells(views.size());
+  tbb::parallel_for(size_t{0}, views.size(), [&](size_t i) {
+    const SE3d& T_world_camera = *views[i];
+    const Eigen::Quaternionf q_world_camera = T_world_camera.quaternion().cast<float>();
+    std::vector<Eigen::Vector3f> directions;
+    directions.reserve(pixels.size());
+    for (size_t pixel : pixels) directions.push_back((q_world_camera * rays.directions[pixel]).normalized());
+    std::vector<float> distances;
+    checker.CastRays(T_world_camera.translation(), directions, &distances);
+    const Eigen::Vector3f origin = T_world_camera.translation().cast<float>();
+    std::vector<Eigen::Vector3f> hits;
+    hits.reserve(pixels.size());
+    for (size_t k = 0; k < directions.size(); ++k) {
+      if (std::isfinite(distances[k])) hits.push_back(origin + distances[k] * directions[k]);
+    }
+    frame_cells[i] = ObservedCells(hits, resolution);
   });
-  std::vector<Eigen::Vector3f> points;
-  for (const auto& h : hits) points.insert(points.end(), h.begin(), h.end());
-  return ObservedCells(points, resolution);
+  std::vector<uint64_t> cells;
+  for (const auto& c : frame_cells) cells.insert(cells.end(), c.begin(), c.end());
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  return cells;
 }
 
 PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& trajectory, const Scene& scene,
@@ -60,11 +87,11 @@ PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& tra
   const PairOptions& pair = config.pair;
   const double margin = std::min(kIouMargin, 0.25 * (pair.iou_max - pair.iou_min));
   const auto estimate = [&](PairChoice* choice) {
-    const auto a =
+    choice->first_cells =
         EstimateObservedCells(choice->first, config.camera, checker, pair.ray_stride, pair.iou_resolution);
-    const auto b =
+    choice->second_cells =
         EstimateObservedCells(choice->second, config.camera, checker, pair.ray_stride, pair.iou_resolution);
-    choice->iou_estimate = CellIoU(a, b);
+    choice->iou_estimate = CellIoU(choice->first_cells, choice->second_cells);
   };
   if (pair.second) {
     PairChoice choice;
@@ -83,6 +110,7 @@ PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& tra
   const int rooms = static_cast<int>(scene.rooms.size());
   if (rooms == 0) throw InputError(config.path + ": pair: tours need a procedural scene (it has no rooms)");
   const auto room_name = [&](int64_t i) { return scene.rooms[static_cast<size_t>(i)].name; };
+  TourGridCache tour_grids;  // every attempt tours the same flat
   std::string closest = "none succeeded";
   double closest_gap = 2.0;
   std::string last_error;
@@ -104,8 +132,10 @@ PairChoice ChoosePair(const GenerateConfig& config, const TrajectoryOptions& tra
     PairChoice choice;
     choice.attempt = attempt;
     try {
-      choice.first = Cut(GenerateTrajectory(a, scene, checker, &choice.first_summary), config.max_frames);
-      choice.second = Cut(GenerateTrajectory(b, scene, checker, &choice.second_summary), config.max_frames);
+      choice.first =
+          Cut(GenerateTrajectory(a, scene, checker, &choice.first_summary, &tour_grids), config.max_frames);
+      choice.second =
+          Cut(GenerateTrajectory(b, scene, checker, &choice.second_summary, &tour_grids), config.max_frames);
     } catch (const InputError& e) {
       last_error = e.what();  // this pair of tours cannot be driven; the next attempt varies them
       continue;

@@ -9,14 +9,18 @@
 
 namespace simslam::sim_internal {
 
-// Cells (x-y at `resolution`) hit by rays every `stride` pixels from every
-// pose: the area a sequence would observe, at a fraction of a render's cost.
+// Cells (x-y at `resolution`) hit by rays every `stride` pixels from the
+// poses, taking a pose only once the camera has moved 10 cm or turned 5
+// degrees from the last one taken (a robot at 15 Hz moves ~3 cm a frame, a
+// cell is 25 cm): the area a sequence would observe, at a fraction of a
+// render's cost.
 std::vector<uint64_t> EstimateObservedCells(const std::vector<StampedPose>& poses, const CameraModel& camera,
                                             const CollisionChecker& checker, int stride, double resolution);
 
 struct PairChoice {
   std::vector<StampedPose> first, second;
   TrajectorySummary first_summary, second_summary;
+  std::vector<uint64_t> first_cells, second_cells;  // the estimate's observed cells
   double iou_estimate = 0.0;
   int attempt = 0;
 };

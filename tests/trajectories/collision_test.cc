@@ -43,6 +43,38 @@ TEST(CollisionCheckerTest, RayHitsOppositeWall) {
   EXPECT_NEAR(*checker.FloorHeight({1.0, 1.5, 1.2}), 0.0, kDistanceTol);
 }
 
+TEST(CollisionCheckerTest, PacketsOfRaysHitWhereSingleRaysDo) {
+  Scene scene = testing::BoxRoom();
+  testing::AddBox(&scene, {2.0f, 2.0f, 0.0f}, {2.2f, 2.2f, 2.5f}, "pillar");
+  const CollisionChecker checker(scene);
+  // A fan of 37 rays (two packets and a partial one) from outside the
+  // room: those facing it hit its outer wall, the rest miss. CastRay is the
+  // independent path.
+  const Eigen::Vector3d origin(-1.0, 1.5, 1.2);
+  std::vector<Eigen::Vector3f> directions;
+  for (int k = 0; k < 37; ++k) {
+    const double yaw = 0.17 * k, pitch = -0.6 + 0.05 * k;
+    directions.push_back(
+        Eigen::Vector3d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch))
+            .cast<float>()
+            .normalized());
+  }
+  std::vector<float> distances;
+  checker.CastRays(origin, directions, &distances);
+  ASSERT_EQ(distances.size(), directions.size());
+  int misses = 0;
+  for (size_t k = 0; k < directions.size(); ++k) {
+    const std::optional<RayHit> hit = checker.CastRay(origin, directions[k].cast<double>());
+    ASSERT_EQ(hit.has_value(), std::isfinite(distances[k])) << "ray " << k;
+    if (hit) {
+      EXPECT_NEAR(distances[k], hit->distance, kDistanceTol) << "ray " << k;
+    }
+    misses += !hit;
+  }
+  EXPECT_GT(misses, 0);  // the fan tests both outcomes
+  EXPECT_LT(misses, 37);
+}
+
 TEST(CollisionCheckerTest, SegmentSweepFindsClosestApproach) {
   const CollisionChecker checker(testing::BoxRoom());
   // Ends 0.3 m from the east wall (x = 4); everything else is further.

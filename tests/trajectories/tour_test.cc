@@ -131,6 +131,35 @@ TEST_F(ApartmentTourTest, RobotTourKeepsClearanceAndSameSeedSamePoses) {
   EXPECT_GE(MinClearance(a, *checker_), options.clearance);
 }
 
+TEST_F(ApartmentTourTest, ReusedFloorGridsGiveTheSamePlans) {
+  // Tours from every room with new seeds, planned once each way: the cache
+  // may only save work, never change a waypoint.
+  TourGridCache grids;
+  for (const Room& room : scene_->rooms) {
+    TourOptions options;
+    options.start_room = room.name;
+    options.seed = 11 + room.name.size();
+    const TourPlan cached = PlanTour(*scene_, *checker_, options, {}, &grids);
+    const TourPlan fresh = PlanTour(*scene_, *checker_, options);
+    ASSERT_EQ(cached.ok, fresh.ok) << room.name;
+    EXPECT_EQ(cached.waypoints, fresh.waypoints) << room.name;  // bit for bit
+    EXPECT_EQ(cached.rooms_visited, fresh.rooms_visited) << room.name;
+  }
+  // A keep-out spot or another clearance is another grid, not the cached one.
+  TourOptions options;
+  const std::vector<Eigen::Vector3d> plain = PlanTour(*scene_, *checker_, options, {}, &grids).waypoints;
+  const Room& first = scene_->rooms[0];
+  const std::vector<TourKeepOut> keep_out = {
+      {.center = 0.5 * (first.min + first.max).cast<double>(), .radius = 1.0, .extra_margin = 0.1}};
+  const std::vector<Eigen::Vector3d> kept = PlanTour(*scene_, *checker_, options, keep_out, &grids).waypoints;
+  EXPECT_NE(kept, plain);
+  EXPECT_EQ(kept, PlanTour(*scene_, *checker_, options, keep_out).waypoints);
+  options.clearance = 0.25;
+  const std::vector<Eigen::Vector3d> closer = PlanTour(*scene_, *checker_, options, {}, &grids).waypoints;
+  EXPECT_NE(closer, plain);
+  EXPECT_EQ(closer, PlanTour(*scene_, *checker_, options).waypoints);
+}
+
 TEST_F(ApartmentTourTest, ExampleConfigsGenerateCollisionFree) {
   for (const char* name : {"apartment_waypoints", "handheld_loop", "robot_tour"}) {
     const std::string path = std::string(SIMSLAM_SOURCE_DIR) + "/configs/trajectories/" + name + ".yaml";

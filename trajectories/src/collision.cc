@@ -122,6 +122,42 @@ std::optional<RayHit> CollisionChecker::CastRay(const Eigen::Vector3d& origin,
   return RayHit{rayhit.ray.tfar, normal.normalized(), static_cast<int>(rayhit.hit.geomID)};
 }
 
+void CollisionChecker::CastRays(const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3f>& directions,
+                                std::vector<float>* distances) const {
+  constexpr int kPacket = 16;
+  distances->assign(directions.size(), std::numeric_limits<float>::infinity());
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  for (size_t begin = 0; begin < directions.size(); begin += kPacket) {
+    const int count = static_cast<int>(std::min<size_t>(kPacket, directions.size() - begin));
+    alignas(64) int valid[kPacket];
+    alignas(64) RTCRayHit16 packet;
+    for (int k = 0; k < kPacket; ++k) {
+      valid[k] = k < count ? -1 : 0;
+      const Eigen::Vector3f& d = directions[begin + static_cast<size_t>(std::min(k, count - 1))];
+      packet.ray.org_x[k] = static_cast<float>(origin.x());
+      packet.ray.org_y[k] = static_cast<float>(origin.y());
+      packet.ray.org_z[k] = static_cast<float>(origin.z());
+      packet.ray.dir_x[k] = d.x();
+      packet.ray.dir_y[k] = d.y();
+      packet.ray.dir_z[k] = d.z();
+      packet.ray.tnear[k] = 0.0f;
+      packet.ray.tfar[k] = std::numeric_limits<float>::infinity();
+      packet.ray.mask[k] = 0xFFFFFFFFu;
+      packet.ray.time[k] = 0.0f;
+      packet.ray.flags[k] = 0;
+      packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->embree.scene(), &context, &packet);
+    for (int k = 0; k < count; ++k) {
+      if (packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
+        (*distances)[begin + static_cast<size_t>(k)] = packet.ray.tfar[k];
+    }
+  }
+}
+
 std::optional<ClosestPoint> CollisionChecker::Closest(const Eigen::Vector3d& p, double max_distance) const {
   RTCPointQuery query;
   query.x = static_cast<float>(p.x());

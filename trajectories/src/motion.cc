@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <numbers>
 
 #include "simslam/core/error.h"
@@ -94,16 +95,27 @@ DiffDriveResult SimulateDiffDrive(const CatmullRomPath& path, const DiffDriveOpt
   const double budget_s = 3.0 * (length / options.max_speed + options.max_speed / options.max_acceleration) +
                           (length + 1.0) * 2.0 * std::numbers::pi / options.max_angular_speed;
   double s_progress = 0.0;
+  // The search window's path points, from s_progress on. Its samples are
+  // s_progress + k steps summed one step at a time, and progress moves to
+  // one of them, so a moved window shares its samples bit for bit with the
+  // old one: each path point is evaluated once, not once per substep.
+  std::deque<std::pair<double, Eigen::Vector2d>> window = {{0.0, Planar(path.Position(0.0))}};
+  // The point look_ahead past the progress, kept while the progress stays.
+  double carrot_s = -1.0;
+  Eigen::Vector2d carrot_ahead = Eigen::Vector2d::Zero();
   for (int64_t frame = 1; frame / rate_hz <= budget_s; ++frame) {
     double to_end = 0.0;
     for (int sub = 0; sub < kSubsteps; ++sub) {
       // Progress: the nearest path point a little ahead of the last one, so
       // a path that doubles back is not short-cut.
+      while (window.front().first != s_progress) window.pop_front();
+      const double window_end = std::min(length, s_progress + kProjectionWindow);
+      for (double s = window.back().first + kProjectionStep; s <= window_end; s += kProjectionStep)
+        window.emplace_back(s, Planar(path.Position(s)));
       double best_s = s_progress;
-      double best_d = (Planar(path.Position(s_progress)) - state.position).norm();
-      for (double s = s_progress + kProjectionStep; s <= std::min(length, s_progress + kProjectionWindow);
-           s += kProjectionStep) {
-        const double d = (Planar(path.Position(s)) - state.position).norm();
+      double best_d = (window.front().second - state.position).norm();
+      for (const auto& [s, point] : window) {
+        const double d = (point - state.position).norm();
         if (d < best_d) best_d = d, best_s = s;
       }
       s_progress = best_s;
@@ -112,8 +124,11 @@ DiffDriveResult SimulateDiffDrive(const CatmullRomPath& path, const DiffDriveOpt
       const bool final_approach = length - s_progress < options.look_ahead;
       double v_target = 0.0, w_target = 0.0;
       if (to_end >= options.goal_tolerance || !final_approach) {
-        const Eigen::Vector2d carrot =
-            final_approach ? end : Planar(path.Position(s_progress + options.look_ahead));
+        if (!final_approach && carrot_s != s_progress + options.look_ahead) {
+          carrot_s = s_progress + options.look_ahead;
+          carrot_ahead = Planar(path.Position(carrot_s));
+        }
+        const Eigen::Vector2d carrot = final_approach ? end : carrot_ahead;
         const Eigen::Vector2d to_carrot = carrot - state.position;
         const double error =
             to_carrot.norm() > 0.0 ? WrapAngle(std::atan2(to_carrot.y(), to_carrot.x()) - state.yaw) : 0.0;

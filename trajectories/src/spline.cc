@@ -30,6 +30,17 @@ CatmullRomPath::CatmullRomPath(std::vector<Eigen::Vector3d> waypoints) : waypoin
   controls_.insert(controls_.end(), waypoints_.begin(), waypoints_.end());
   controls_.push_back(loop ? waypoints_[1] : Eigen::Vector3d(2.0 * waypoints_[n - 1] - waypoints_[n - 2]));
 
+  // Centripetal knots: t_{i+1} - t_i = |P_{i+1} - P_i|^(1/2); a coincident
+  // phantom (a loop of two points) gets a tiny spacing instead of a 0/0.
+  const auto knot = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::max(std::sqrt((b - a).norm()), 1e-6);
+  };
+  for (size_t seg = 0; seg + 1 < n; ++seg) {
+    const Eigen::Vector3d* p = &controls_[seg];
+    const double t1 = knot(p[0], p[1]), t2 = t1 + knot(p[1], p[2]), t3 = t2 + knot(p[2], p[3]);
+    knots_.emplace_back(t1, t2, t3);
+  }
+
   knot_s_.assign(1, 0.0);
   table_s_.reserve((n - 1) * (kSamples + 1));
   double s = 0.0;
@@ -55,12 +66,7 @@ Eigen::Vector3d CatmullRomPath::Evaluate(size_t segment, double u) const {
   // The pyramid reproduces P1 and P2 only up to round-off; the ends are exact.
   if (u == 0.0) return p1;
   if (u == 1.0) return p2;
-  // Centripetal knots: t_{i+1} - t_i = |P_{i+1} - P_i|^(1/2); a coincident
-  // phantom (a loop of two points) gets a tiny spacing instead of a 0/0.
-  auto knot = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return std::max(std::sqrt((b - a).norm()), 1e-6);
-  };
-  const double t0 = 0.0, t1 = t0 + knot(p0, p1), t2 = t1 + knot(p1, p2), t3 = t2 + knot(p2, p3);
+  const double t0 = 0.0, t1 = knots_[segment].x(), t2 = knots_[segment].y(), t3 = knots_[segment].z();
   const double t = t1 + u * (t2 - t1);
   const Eigen::Vector3d a1 = ((t1 - t) * p0 + (t - t0) * p1) / (t1 - t0);
   const Eigen::Vector3d a2 = ((t2 - t) * p1 + (t - t1) * p2) / (t2 - t1);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <sstream>
 
@@ -311,8 +312,44 @@ bool TourOptions::IsValid(std::string* why) const {
   return true;
 }
 
+struct TourGridCache::Impl {
+  struct Entry {
+    const CollisionChecker* checker;
+    double floor_z, clearance, margin, camera_height, resolution;
+    std::vector<TourKeepOut> keep_out;
+    std::shared_ptr<const FloorGrid> grid;
+
+    bool Matches(const CollisionChecker& c, const TourOptions& o, const std::vector<TourKeepOut>& k,
+                 double z) const {
+      const auto same = [](const TourKeepOut& a, const TourKeepOut& b) {
+        return a.center == b.center && a.radius == b.radius && a.extra_margin == b.extra_margin &&
+               a.grid == b.grid;
+      };
+      return checker == &c && floor_z == z && clearance == o.clearance && margin == o.margin &&
+             camera_height == o.camera_height && resolution == o.resolution &&
+             std::equal(keep_out.begin(), keep_out.end(), k.begin(), k.end(), same);
+    }
+  };
+  std::vector<Entry> entries;
+
+  std::shared_ptr<const FloorGrid> Get(const Scene& scene, const CollisionChecker& checker,
+                                       const TourOptions& options, const std::vector<TourKeepOut>& keep_out,
+                                       double floor_z) {
+    for (const Entry& e : entries) {
+      if (e.Matches(checker, options, keep_out, floor_z)) return e.grid;
+    }
+    auto grid = std::make_shared<const FloorGrid>(scene, checker, options, keep_out, floor_z);
+    entries.push_back({&checker, floor_z, options.clearance, options.margin, options.camera_height,
+                       options.resolution, keep_out, grid});
+    return grid;
+  }
+};
+
+TourGridCache::TourGridCache() : impl_(std::make_unique<Impl>()) {}
+TourGridCache::~TourGridCache() = default;
+
 TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const TourOptions& options,
-                  const std::vector<TourKeepOut>& keep_out) {
+                  const std::vector<TourKeepOut>& keep_out, TourGridCache* grids) {
   SIMSLAM_CHECK(options.IsValid(nullptr));
   TourPlan plan;
   auto fail = [&plan](const std::string& message) {
@@ -335,7 +372,10 @@ TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const Tou
 
   const double floor_z = FloorHeight(checker, start_room);
   const double required = options.clearance + options.margin;
-  const FloorGrid grid(scene, checker, options, keep_out, floor_z);
+  const std::shared_ptr<const FloorGrid> shared_grid =
+      grids ? grids->impl_->Get(scene, checker, options, keep_out, floor_z)
+            : std::make_shared<const FloorGrid>(scene, checker, options, keep_out, floor_z);
+  const FloorGrid& grid = *shared_grid;
   const std::vector<int> component = grid.Components();
   const Eigen::Vector2d start_center = 0.5 * (start_room.min + start_room.max).cast<double>();
   // The walkable area is the start room's largest free component.

@@ -325,7 +325,8 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
 }
 
 std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, const Scene& scene,
-                                            const CollisionChecker& checker, TrajectorySummary* summary) {
+                                            const CollisionChecker& checker, TrajectorySummary* summary,
+                                            TourGridCache* tour_grids) {
   std::string why;
   if (!options.IsValid(&why)) Fail(options.location, options.key, why);
   const bool check = options.clearance > 0.0;
@@ -357,7 +358,7 @@ std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, co
     std::vector<TourKeepOut> keep_out;
     size_t newest = 0;  // keep_out[newest..] came from the last plan's poses
     for (int attempt = 0; attempt < kTourAttempts; ++attempt) {
-      const TourPlan plan = PlanTour(scene, checker, tour, keep_out);
+      const TourPlan plan = PlanTour(scene, checker, tour, keep_out, tour_grids);
       if (!plan.ok) {
         if (attempt == 0) Fail(options.location, options.key + ".tour", plan.message);
         // The wider grid closed the way (a spot by a door): hold only the

@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "simslam/scenes/scene.h"
 
@@ -45,6 +46,14 @@ class CollisionChecker {
   // direction need not be unit length.
   std::optional<RayHit> CastRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                 double max_distance = std::numeric_limits<double>::infinity()) const;
+
+  // Distances of the first hits along origin + t * directions[i] (unit
+  // directions, any t > 0): what CastRay(origin, directions[i]).distance
+  // gives, infinity for a miss. Traced as coherent packets of 16, several
+  // times faster than one CastRay per ray when the rays fan out from one
+  // camera.
+  void CastRays(const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3f>& directions,
+                std::vector<float>* distances) const;
 
   // Nearest mesh point within max_distance of p (nullopt when none is that close).
   std::optional<ClosestPoint> Closest(const Eigen::Vector3d& p,

@@ -38,6 +38,7 @@ class CatmullRomPath {
  private:
   std::vector<Eigen::Vector3d> waypoints_;
   std::vector<Eigen::Vector3d> controls_;  // waypoints plus one phantom point at each end
+  std::vector<Eigen::Vector3d> knots_;     // per segment: its centripetal knots t1, t2, t3 (t0 = 0)
   std::vector<double> knot_s_;             // arc length at each waypoint
   std::vector<double> table_s_;            // arc length at kSamples + 1 uniform u per segment
 };

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -56,7 +57,29 @@ struct TourKeepOut {
 // grid path put back wherever it comes too close. Near keep_out spots the
 // margin grows by their extra_margin, for the grid (unless !grid) and the
 // spline.
+//
+// `grids` (optional) keeps the occupancy grids of earlier calls on the same
+// scene and checker and reuses one when the floor height, clearance, margin,
+// camera height, resolution and keep-out spots are the same: a pair search
+// plans dozens of tours in one flat, and the grid is most of a plan's cost.
+class TourGridCache;
 TourPlan PlanTour(const Scene& scene, const CollisionChecker& checker, const TourOptions& options,
-                  const std::vector<TourKeepOut>& keep_out = {});
+                  const std::vector<TourKeepOut>& keep_out = {}, TourGridCache* grids = nullptr);
+
+// Grids of one scene and checker (see PlanTour); not thread-safe: one per
+// thread of planning.
+class TourGridCache {
+ public:
+  TourGridCache();
+  ~TourGridCache();
+  TourGridCache(const TourGridCache&) = delete;
+  TourGridCache& operator=(const TourGridCache&) = delete;
+
+ private:
+  friend TourPlan PlanTour(const Scene&, const CollisionChecker&, const TourOptions&,
+                           const std::vector<TourKeepOut>&, TourGridCache*);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace simslam

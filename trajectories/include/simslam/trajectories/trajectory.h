@@ -89,10 +89,12 @@ struct TrajectorySummary {
 // scene mesh (clearance 0.30 m) at (1.20, 0.40, 1.00)".
 std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, const Scene& scene,
                                             TrajectorySummary* summary = nullptr);
-// The same with a checker built once for several trajectories in one scene.
+// The same with a checker built once for several trajectories in one scene
+// (and, for tours, a cache of its floor grids: see PlanTour).
 std::vector<StampedPose> GenerateTrajectory(const TrajectoryOptions& options, const Scene& scene,
                                             const CollisionChecker& checker,
-                                            TrajectorySummary* summary = nullptr);
+                                            TrajectorySummary* summary = nullptr,
+                                            TourGridCache* tour_grids = nullptr);
 
 // T_world_camera at any time t_ns of a sampled trajectory (timestamps
 // increasing): a sample's own pose at its timestamp, Interpolate between the
