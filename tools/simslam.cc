@@ -24,9 +24,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // CLI11 prints help (exit 0) or the usage error; usage errors are bad input.
-    const int code = app.exit(e);
-    return code == 0 ? 0 : simslam::kExitBadInput;
+    // --help and --version print through CLI11 (exit 0); a usage error is
+    // bad input like any other: one line, exit 2.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::fprintf(stderr, "simslam: %s (see simslam --help)\n", e.what());
+    return simslam::kExitBadInput;
   } catch (const simslam::InputError& e) {
     std::fprintf(stderr, "simslam: %s\n", e.what());
     return simslam::kExitBadInput;

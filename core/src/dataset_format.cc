@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 
 #include "simslam/core/config.h"
 #include "simslam/core/error.h"
@@ -247,11 +248,17 @@ DatasetManifest ReadDatasetManifest(const std::string& dir) {
   manifest.source = json.contains("source") ? Text(json, "source") : "simslam generate";
   const Json& config = Field(json, "config");
   manifest.config_file = Text(config, "file");
+  manifest.config_text = Text(config, "text");
+  manifest.config_seed = Number<uint64_t>(config, "seed");
+  manifest.config_scene_seed = Number<uint64_t>(config, "scene_seed");
+  manifest.config_trajectory_seed = Number<uint64_t>(config, "trajectory_seed");
+  manifest.config_max_frames = Number<int64_t>(config, "max_frames");
   manifest.seed = Number<uint64_t>(json, "seed");
-  if (!manifest.seed) manifest.seed = Number<uint64_t>(config, "seed");
+  if (!manifest.seed) manifest.seed = manifest.config_seed;
   const Json& scene = Field(json, "scene");
   manifest.scene_name = Text(scene, "name");
   manifest.scene_seed = Number<uint64_t>(scene, "seed");
+  manifest.scene_hash = Text(scene, "hash");
   manifest.scene_triangles = Number<int64_t>(scene, "triangles");
   const Json& trajectory = Field(json, "trajectory");
   manifest.frames = Number<int64_t>(trajectory, "frames");
@@ -273,6 +280,55 @@ DatasetManifest ReadDatasetManifest(const std::string& dir) {
     manifest.files.push_back({name, *bytes, digest});
   }
   return manifest;  // nlohmann's objects iterate sorted by key
+}
+
+void WriteDatasetManifest(const std::string& dir, const DatasetManifest& manifest) {
+  SIMSLAM_CHECK(manifest.kind == "sequence" || manifest.kind == "pair" || manifest.kind == "sets");
+  // Keys in a fixed, readable order (format first, files last), not sorted.
+  using OrderedJson = nlohmann::ordered_json;
+  OrderedJson json;
+  const auto put = [](OrderedJson& object, const char* key, const auto& value) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(value)>, std::string>) {
+      if (!value.empty()) object[key] = value;
+    } else {
+      if (value) object[key] = *value;
+    }
+  };
+  json["format"] = "simslam-dataset";
+  json["kind"] = manifest.kind;
+  json["version"] = manifest.version;
+  if (manifest.source != "simslam generate") put(json, "source", manifest.source);
+  OrderedJson& config = json["config"];
+  config["file"] = manifest.config_file;
+  config["text"] = manifest.config_text;
+  put(config, "seed", manifest.config_seed);
+  put(config, "scene_seed", manifest.config_scene_seed);
+  put(config, "trajectory_seed", manifest.config_trajectory_seed);
+  put(config, "max_frames", manifest.config_max_frames);
+  put(json, "seed", manifest.seed);
+  put(json, "sets", manifest.sets);
+  if (manifest.kind == "sequence") {
+    OrderedJson& scene = json["scene"];
+    scene["name"] = manifest.scene_name;
+    put(scene, "seed", manifest.scene_seed);
+    put(scene, "hash", manifest.scene_hash);
+    put(scene, "triangles", manifest.scene_triangles);
+    OrderedJson& trajectory = json["trajectory"];
+    put(trajectory, "frames", manifest.frames);
+    put(trajectory, "length_m", manifest.length_m);
+    put(trajectory, "duration_s", manifest.duration_s);
+    put(trajectory, "camera_height_m", manifest.camera_height_m);
+    OrderedJson& counts = json["counts"];
+    put(counts, "frames", manifest.frames);
+    put(counts, "gt_cloud_points", manifest.gt_cloud_points);
+    put(counts, "gt_surface_points", manifest.gt_surface_points);
+    put(counts, "grid_occupied_cells", manifest.grid_occupied_cells);
+    put(counts, "grid_free_cells", manifest.grid_free_cells);
+  }
+  OrderedJson& files = json["files"] = OrderedJson::object();
+  for (const ManifestFile& file : manifest.files)
+    files[file.path] = {{"bytes", file.bytes}, {"fnv1a64", file.fnv1a64}};
+  WriteFileAtomic((fs::path(dir) / "manifest.json").string(), json.dump(1) + "\n");
 }
 
 PairInfo ReadPairInfo(const std::string& dir) {

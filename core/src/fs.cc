@@ -48,12 +48,14 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path + ": cannot write: " + std::strerror(errno));
+    errno = 0;
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.flush();
     if (!out) {
+      const int error = errno;  // ENOSPC on a full disk
       std::error_code ec;
       std::filesystem::remove(temp, ec);
-      throw InputError(path + ": write failed (disk full?)");
+      throw InputError(path + ": write failed: " + (error != 0 ? std::strerror(error) : "disk full?"));
     }
   }
   CommitTempFile(temp, path);

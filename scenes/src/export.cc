@@ -207,12 +207,14 @@ std::string WriteTemporary(const std::string& path, const std::string& bytes) {
   const std::string temp = TempPathFor(path);
   std::ofstream out(temp, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError(path + ": cannot write: " + std::strerror(errno));
+  errno = 0;
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.close();
   if (!out) {
+    const int error = errno;  // ENOSPC on a full disk
     std::error_code ec;
     fs::remove(temp, ec);
-    throw InputError(path + ": write failed (disk full?)");
+    throw InputError(path + ": write failed: " + (error != 0 ? std::strerror(error) : "disk full?"));
   }
   return temp;
 }

@@ -101,6 +101,24 @@ std::vector<std::string> FrameLayout::Files(const std::string& stamp) const {
 
 FileRecord HashFile(const std::string& path) { return RecordOf(ReadFileBytes(path)); }
 
+DatasetManifest GeneratedManifest(const std::string& kind, const GenerateConfig& config,
+                                  const std::string& dir, FileRecords known,
+                                  const std::vector<std::string>& names) {
+  DatasetManifest manifest;
+  manifest.kind = kind;
+  manifest.version = SIMSLAM_VERSION;
+  manifest.config_file = fs::path(config.path).filename().string();
+  manifest.config_text = config.text;
+  manifest.config_seed = config.seed;
+  manifest.config_scene_seed = config.scene_seed;
+  manifest.config_trajectory_seed = config.trajectory.seed;
+  manifest.config_max_frames = config.max_frames;
+  for (const std::string& name : names) known[name] = HashFile((fs::path(dir) / name).string());
+  for (const auto& [path, record] : known)
+    manifest.files.push_back({path, record.bytes, HexDigest(record.fnv1a64)});
+  return manifest;
+}
+
 FileRecord WriteRecorded(const std::string& path, std::string_view bytes) {
   WriteFileAtomic(path, bytes);
   return RecordOf(bytes);

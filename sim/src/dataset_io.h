@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "simslam/core/dataset_format.h"
 #include "simslam/core/tum.h"
 #include "simslam/sim/generate_config.h"
 
@@ -39,6 +40,12 @@ struct FileRecord {
 using FileRecords = std::map<std::string, FileRecord>;  // relative path -> record, sorted
 
 FileRecord HashFile(const std::string& path);
+// A manifest of `kind` made from `config` (its file, text, seeds, --frames),
+// listing `known` plus `names` hashed from disk (paths relative to `dir`).
+// The caller fills in the rest and writes it with WriteDatasetManifest.
+DatasetManifest GeneratedManifest(const std::string& kind, const GenerateConfig& config,
+                                  const std::string& dir, FileRecords known,
+                                  const std::vector<std::string>& names);
 // Writes `bytes` atomically and records them, without reading the file back.
 FileRecord WriteRecorded(const std::string& path, std::string_view bytes);
 

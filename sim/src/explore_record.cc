@@ -2,8 +2,8 @@
 #include "explore_record.h"
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
+#include "simslam/core/dataset_format.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/hash.h"
@@ -15,8 +15,6 @@ namespace simslam::sim_internal {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
-
 // Coarser than generate's 1 cm: a run of 1000 steps sees the whole flat.
 constexpr double kCloudVoxel = 0.02;
 
@@ -90,32 +88,28 @@ void SequenceRecorder::Finish(const Scene& scene, const CollisionChecker& checke
   info.floor_z = floor_z;
   known["calibration.yaml"] = WriteCalibration(Join(dir_, "calibration.yaml"), writer_config_, sensor_, info);
   known.insert(files_.begin(), files_.end());
+  DatasetManifest manifest;
+  manifest.kind = "sequence";
+  manifest.version = SIMSLAM_VERSION;
+  manifest.source = "simslam explore --record";
+  manifest.config_file = fs::path(config_.path).filename().string();
+  manifest.config_text = config_.text;
+  manifest.config_seed = config_.seed;
+  manifest.config_scene_seed = scene_seed;
   for (const char* name : {"gt_cloud.ply", "gt_grid.pgm", "gt_grid.yaml", "scene.ply"})
     known[name] = HashFile(Join(dir_, name));
-
-  Json manifest;
-  manifest["format"] = "simslam-dataset";
-  manifest["kind"] = "sequence";
-  manifest["version"] = SIMSLAM_VERSION;
-  manifest["config"] = {{"file", fs::path(config_.path).filename().string()},
-                        {"text", config_.text},
-                        {"seed", config_.seed},
-                        {"scene_seed", scene_seed}};
-  manifest["source"] = "simslam explore --record";
-  manifest["scene"] = {{"name", scene.name},
-                       {"seed", scene_seed},
-                       {"hash", HexDigest(scene.Hash())},
-                       {"triangles", scene.TriangleCount()}};
-  manifest["trajectory"] = {{"frames", poses_.size()},
-                            {"length_m", PathLength(poses_)},
-                            {"duration_s", NsToSeconds(poses_.back().t_ns - poses_.front().t_ns)},
-                            {"camera_height_m", config_.robot.camera_height}};
-  manifest["counts"] = {{"frames", poses_.size()}, {"gt_cloud_points", ply.positions.size()}};
-  Json files = Json::object();
   for (const auto& [path, record] : known)
-    files[path] = {{"bytes", record.bytes}, {"fnv1a64", HexDigest(record.fnv1a64)}};
-  manifest["files"] = std::move(files);
-  WriteFileAtomic(Join(dir_, "manifest.json"), manifest.dump(1) + "\n");
+    manifest.files.push_back({path, record.bytes, HexDigest(record.fnv1a64)});
+  manifest.scene_name = scene.name;
+  manifest.scene_seed = scene_seed;
+  manifest.scene_hash = HexDigest(scene.Hash());
+  manifest.scene_triangles = static_cast<int64_t>(scene.TriangleCount());
+  manifest.frames = static_cast<int64_t>(poses_.size());
+  manifest.length_m = PathLength(poses_);
+  manifest.duration_s = NsToSeconds(poses_.back().t_ns - poses_.front().t_ns);
+  manifest.camera_height_m = config_.robot.camera_height;
+  manifest.gt_cloud_points = static_cast<int64_t>(ply.positions.size());
+  WriteDatasetManifest(dir_, manifest);
 }
 
 }  // namespace simslam::sim_internal

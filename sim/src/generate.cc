@@ -437,34 +437,6 @@ CloudFiles WriteCloudAndGrid(const GenerateConfig& config, const SceneData& scen
   return out;
 }
 
-Json FilesJson(const FileRecords& records) {
-  Json files = Json::object();
-  for (const auto& [path, record] : records) {
-    files[path] = {{"bytes", record.bytes}, {"fnv1a64", HexDigest(record.fnv1a64)}};
-  }
-  return files;
-}
-
-Json ConfigJson(const GenerateConfig& config) {
-  Json json;
-  json["file"] = fs::path(config.path).filename().string();
-  json["text"] = config.text;
-  json["seed"] = config.seed;
-  json["scene_seed"] = config.scene_seed;
-  json["trajectory_seed"] = config.trajectory.seed;
-  json["max_frames"] = config.max_frames;
-  return json;
-}
-
-// The manifest lists what generate wrote (never other files in the
-// folder): `known` with their records, `names` hashed from disk.
-void WriteManifest(const std::string& dir, Json manifest, FileRecords known,
-                   const std::vector<std::string>& names) {
-  for (const std::string& name : names) known[name] = HashFile(Join(dir, name));
-  manifest["files"] = FilesJson(known);
-  WriteFileAtomic(Join(dir, "manifest.json"), manifest.dump(1) + "\n");
-}
-
 void FinalizeSequence(Run& run, const SceneData& scene, Sequence& seq, uint64_t set_seed,
                       uint64_t scene_seed) {
   const GenerateConfig& config = run.config;
@@ -493,29 +465,23 @@ void FinalizeSequence(Run& run, const SceneData& scene, Sequence& seq, uint64_t 
   }
   RemoveStaleTemporaries(seq.dir);
 
-  Json manifest;
-  manifest["format"] = "simslam-dataset";
-  manifest["kind"] = "sequence";
-  manifest["version"] = SIMSLAM_VERSION;
-  manifest["config"] = ConfigJson(config);
-  manifest["seed"] = seq.seed;
-  manifest["scene"] = {{"name", scene.scene.name},
-                       {"seed", scene_seed},
-                       {"hash", HexDigest(scene.scene.Hash())},
-                       {"triangles", scene.scene.TriangleCount()}};
-  const double duration = NsToSeconds(seq.poses.back().t_ns - seq.poses.front().t_ns);
-  manifest["trajectory"] = {{"frames", seq.poses.size()},
-                            {"length_m", PathLength(seq.poses)},
-                            {"duration_s", duration},
-                            {"camera_height_m", info.camera_height}};
-  manifest["counts"] = {{"frames", seq.poses.size()},
-                        {"gt_cloud_points", cloud.points},
-                        {"gt_surface_points", surface_points},
-                        {"grid_occupied_cells", cloud.occupied},
-                        {"grid_free_cells", cloud.free}};
   std::vector<std::string> names = {"scene.ply", "gt_cloud.ply", "gt_grid.pgm", "gt_grid.yaml"};
   if (surface_points > 0) names.push_back("gt_surface.ply");
-  WriteManifest(seq.dir, std::move(manifest), std::move(known), names);
+  DatasetManifest manifest = GeneratedManifest("sequence", config, seq.dir, std::move(known), names);
+  manifest.seed = seq.seed;
+  manifest.scene_name = scene.scene.name;
+  manifest.scene_seed = scene_seed;
+  manifest.scene_hash = HexDigest(scene.scene.Hash());
+  manifest.scene_triangles = static_cast<int64_t>(scene.scene.TriangleCount());
+  manifest.frames = static_cast<int64_t>(seq.poses.size());
+  manifest.length_m = PathLength(seq.poses);
+  manifest.duration_s = NsToSeconds(seq.poses.back().t_ns - seq.poses.front().t_ns);
+  manifest.camera_height_m = info.camera_height;
+  manifest.gt_cloud_points = static_cast<int64_t>(cloud.points);
+  manifest.gt_surface_points = static_cast<int64_t>(surface_points);
+  manifest.grid_occupied_cells = static_cast<int64_t>(cloud.occupied);
+  manifest.grid_free_cells = static_cast<int64_t>(cloud.free);
+  WriteDatasetManifest(seq.dir, manifest);
   run.summary.gt_points += cloud.points;
 }
 
@@ -567,14 +533,10 @@ void FinalizePair(Run& run, const SceneData& scene, const std::string& dir,
                     {"grid_occupied_cells", cloud.occupied},
                     {"grid_free_cells", cloud.free}};
   WriteFileAtomic(Join(dir, "pair.json"), json.dump(1) + "\n");
-  Json manifest;
-  manifest["format"] = "simslam-dataset";
-  manifest["kind"] = "pair";
-  manifest["version"] = SIMSLAM_VERSION;
-  manifest["config"] = ConfigJson(config);
-  WriteManifest(dir, std::move(manifest), {},
-                {"first/manifest.json", "second/manifest.json", "gt_cloud_merged.ply", "gt_grid_merged.pgm",
-                 "gt_grid_merged.yaml", "pair.json"});
+  WriteDatasetManifest(
+      dir, GeneratedManifest("pair", config, dir, {},
+                             {"first/manifest.json", "second/manifest.json", "gt_cloud_merged.ply",
+                              "gt_grid_merged.pgm", "gt_grid_merged.yaml", "pair.json"}));
   run.summary.pairs.push_back(pair);
 }
 
@@ -809,15 +771,11 @@ GenerateSummary Generate(const GenerateConfig& config, const GenerateOptions& op
   } else {
     fs::remove_all(Join(Join(options.out_dir, kWorkDir), "shards"), ec);  // a merged run equals a single one
     if (config.sets > 0) {
-      Json manifest;
-      manifest["format"] = "simslam-dataset";
-      manifest["kind"] = "sets";
-      manifest["version"] = SIMSLAM_VERSION;
-      manifest["config"] = ConfigJson(config);
-      manifest["sets"] = config.sets;
       std::vector<std::string> names;
       for (int k = 0; k < config.sets; ++k) names.push_back(SetName(k) + "/manifest.json");
-      WriteManifest(options.out_dir, std::move(manifest), {}, names);
+      DatasetManifest manifest = GeneratedManifest("sets", config, options.out_dir, {}, names);
+      manifest.sets = config.sets;
+      WriteDatasetManifest(options.out_dir, manifest);
     }
     run.summary.status = GenerateSummary::Status::kComplete;
   }

@@ -1,13 +1,16 @@
 // The dataset format's owner: calibration.yaml written by the emitter reads
-// back to the same calibration with the same bytes; manifest.json checks find
-// missing, resized and altered files.
+// back to the same calibration with the same bytes; manifest.json written by
+// WriteDatasetManifest reads back, and checks find missing, resized and
+// altered files.
 #include "simslam/core/dataset_format.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "simslam/core/fs.h"
 #include "simslam/core/hash.h"
 #include "test_support.h"
 
@@ -111,6 +114,69 @@ TEST_F(DatasetFormatTest, ManifestReadsAndACompleteFolderChecksClean) {
   ASSERT_EQ(manifest.files.size(), 2u);
   EXPECT_EQ(manifest.files[0].path, "groundtruth.txt");  // sorted
   EXPECT_TRUE(CheckDataset(dir_.string()).empty());
+}
+
+TEST_F(DatasetFormatTest, WrittenManifestReadsBackAndLeavesUnsetKeysOut) {
+  DatasetManifest written;
+  written.kind = "sequence";
+  written.version = "0.1.0";
+  written.source = "simslam explore --record";
+  written.config_file = "explore.yaml";
+  written.config_text = "seed: 3\n";
+  written.config_seed = 3;
+  written.config_scene_seed = 9;
+  written.seed = 3;
+  written.scene_name = "apartment";
+  written.scene_seed = 9;
+  written.scene_hash = "00ff00ff00ff00ff";
+  written.scene_triangles = 1234;
+  written.frames = 2;
+  written.length_m = 0.1 + 0.2;  // not a short decimal: the double must survive
+  written.duration_s = 1.0 / 3.0;
+  written.camera_height_m = 0.6;
+  written.gt_cloud_points = 10;
+  for (const std::string name : {"rgb.txt", "groundtruth.txt"}) {
+    const std::string bytes = "# " + name + "\n";
+    Write(name, bytes);
+    written.files.push_back({name, bytes.size(), HexDigest(Fnv1a64(bytes.data(), bytes.size()))});
+  }
+  std::sort(written.files.begin(), written.files.end(),
+            [](const ManifestFile& a, const ManifestFile& b) { return a.path < b.path; });
+  WriteDatasetManifest(dir_.string(), written);
+
+  const DatasetManifest read = ReadDatasetManifest(dir_.string());
+  EXPECT_EQ(read.kind, written.kind);
+  EXPECT_EQ(read.version, written.version);
+  EXPECT_EQ(read.source, written.source);
+  EXPECT_EQ(read.config_file, written.config_file);
+  EXPECT_EQ(read.config_text, written.config_text);
+  EXPECT_EQ(read.config_seed, written.config_seed);
+  EXPECT_EQ(read.config_scene_seed, written.config_scene_seed);
+  EXPECT_EQ(read.config_trajectory_seed, std::nullopt);
+  EXPECT_EQ(read.seed, written.seed);
+  EXPECT_EQ(read.scene_name, written.scene_name);
+  EXPECT_EQ(read.scene_seed, written.scene_seed);
+  EXPECT_EQ(read.scene_hash, written.scene_hash);
+  EXPECT_EQ(read.scene_triangles, written.scene_triangles);
+  EXPECT_EQ(read.frames, written.frames);
+  EXPECT_EQ(read.length_m, written.length_m);
+  EXPECT_EQ(read.duration_s, written.duration_s);
+  EXPECT_EQ(read.camera_height_m, written.camera_height_m);
+  EXPECT_EQ(read.gt_cloud_points, written.gt_cloud_points);
+  EXPECT_EQ(read.grid_free_cells, std::nullopt);
+  ASSERT_EQ(read.files.size(), 2u);
+  EXPECT_EQ(read.files[0].path, "groundtruth.txt");
+  EXPECT_EQ(read.files[1].fnv1a64, written.files[1].fnv1a64);
+  EXPECT_TRUE(CheckDataset(dir_.string()).empty());
+
+  // Parsed independently: unset keys are absent, format comes first and files last.
+  const std::string text = ReadFileBytes((dir_ / "manifest.json").string());
+  const nlohmann::ordered_json json = nlohmann::ordered_json::parse(text);
+  EXPECT_EQ(json.begin().key(), "format");
+  EXPECT_EQ(std::prev(json.end()).key(), "files");
+  EXPECT_FALSE(json["counts"].contains("grid_free_cells"));
+  EXPECT_FALSE(json["config"].contains("trajectory_seed"));
+  EXPECT_EQ(json["source"], "simslam explore --record");
 }
 
 TEST_F(DatasetFormatTest, TamperedFilesAreOneLineEach) {

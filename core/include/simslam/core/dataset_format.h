@@ -59,16 +59,26 @@ struct ManifestFile {
   std::string fnv1a64;  // hex digest of the content (simslam/core/hash.h)
 };
 
-// What manifest.json says about a sequence or a pair folder. Numbers the
-// manifest lacks stay unset (older or foreign writers).
+// What manifest.json says about a sequence, a pair or a folder of sets.
+// Numbers the manifest lacks stay unset (older or foreign writers), and the
+// writer leaves unset ones out.
 struct DatasetManifest {
-  std::string kind;     // "sequence" or "pair"
+  std::string kind;     // "sequence", "pair" or "sets"
   std::string version;  // simslam version that wrote it
   std::string source;   // "simslam generate" unless the manifest names another
+  // The config it was made from (`config`): its file name and text, its
+  // seeds and --frames.
   std::string config_file;
-  std::optional<uint64_t> seed;
+  std::string config_text;
+  std::optional<uint64_t> config_seed;
+  std::optional<uint64_t> config_scene_seed;
+  std::optional<uint64_t> config_trajectory_seed;
+  std::optional<int64_t> config_max_frames;
+  std::optional<uint64_t> seed;  // the sequence's own seed (a set's: config seed + set index)
+  std::optional<int64_t> sets;   // kind "sets": how many set_<k> folders
   std::optional<uint64_t> scene_seed;
   std::string scene_name;
+  std::string scene_hash;  // hex digest of the scene's geometry (Scene::Hash)
   std::optional<int64_t> scene_triangles;
   std::optional<int64_t> frames;
   std::optional<double> length_m;
@@ -82,8 +92,11 @@ struct DatasetManifest {
 };
 
 // DIR/manifest.json; InputError naming the file when it is missing or is
-// not a simslam manifest.
+// not a simslam sequence or pair manifest.
 DatasetManifest ReadDatasetManifest(const std::string& dir);
+// Writes DIR/manifest.json atomically; the one writer of the format, so
+// generate, explore --record and the readers agree on every key.
+void WriteDatasetManifest(const std::string& dir, const DatasetManifest& manifest);
 
 // What pair.json says about a MAOMaps-like pair.
 struct PairSequenceInfo {
