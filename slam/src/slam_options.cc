@@ -28,7 +28,8 @@ void ReadSection(const ConfigNode& root, const char* key, Options* options, Read
 }  // namespace
 
 bool FeatureOptions::IsValid(std::string* why) const {
-  if (num_features < 50) return Fail(why, "num_features must be >= 50");
+  // Bounded above: ORB reserves twice num_features keypoints per pyramid level.
+  if (num_features < 50 || num_features > 100000) return Fail(why, "num_features must be in [50, 100000]");
   if (num_levels < 1 || num_levels > 12) return Fail(why, "num_levels must be in [1, 12]");
   if (!(scale_factor > 1.0 && scale_factor <= 2.0)) return Fail(why, "scale_factor must be in (1, 2]");
   if (fast_threshold < 1 || fast_threshold > 100) return Fail(why, "fast_threshold must be in [1, 100]");
