@@ -5,6 +5,7 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 
 namespace simslam::slam_internal {
 namespace {
@@ -95,9 +96,13 @@ std::vector<double> SolveBundleAdjustment(const BaSettings& settings, BaProblem*
     }
   }
   ceres::Solver::Options options;
-  // Motion-only problems are tiny and dense; windows have many points, for
-  // which the Schur complement over the point blocks is the standard choice.
-  options.linear_solver_type = num_poses == 1 ? ceres::DENSE_QR : ceres::SPARSE_SCHUR;
+  // Motion-only problems (every point fixed) are tiny and dense. With free
+  // points the Schur complement over the point blocks is the standard
+  // choice, also for a window of one pose: dense QR over its thousands of
+  // point columns cost ~100 ms a keyframe in the closed loop.
+  const bool motion_only = std::find(problem->point_fixed.begin(), problem->point_fixed.end(), false) ==
+                           problem->point_fixed.end();
+  options.linear_solver_type = motion_only ? ceres::DENSE_QR : ceres::SPARSE_SCHUR;
   options.max_num_iterations = settings.max_iterations;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
