@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.h"
+#include "simslam/core/error.h"
 #include "simslam/dataset/info.h"
 
 namespace simslam::cli {
@@ -31,7 +32,7 @@ void RegisterInfoCommand(CLI::App& app) {
     std::fflush(stdout);
     for (const std::string& problem : report.problems)
       std::fprintf(stderr, "simslam: %s: %s\n", args->dataset.c_str(), problem.c_str());
-    if (!report.complete()) throw CLI::RuntimeError(1);
+    if (!report.complete()) throw CLI::RuntimeError(kExitBadInput);  // each problem has its line
   });
 }
 

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   simslam::cli::RegisterExportCommand(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own exit status; it has said why
   } catch (const CLI::ParseError& e) {
     // --help and --version print through CLI11 (exit 0); a usage error is
     // bad input like any other: one line, exit 2.

@@ -8,14 +8,7 @@ set -euo pipefail
 simslam="$1"
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
-cat >"$tmp/pair.yaml" <<'YAML'
-scene: {type: procedural, num_rooms: 2, total_area: 30, texture_resolution: 32, seed: 4}
-trajectory: {type: tour, rate_hz: 10, max_speed: 0.6}
-camera: {width: 64, height: 48, hfov_deg: 80}
-renderer: {preset: fast}
-sensor: {depth: {model: kinect_v1}}
-pair: {iou_min: 0.01, iou_max: 0.99, attempts: 30}
-YAML
+small_config "$tmp/pair.yaml" 64 48 "pair: {iou_min: 0.01, iou_max: 0.99, attempts: 30}"
 "$simslam" generate "$tmp/pair.yaml" --out "$tmp/pair" --frames 6 -q >/dev/null 2>&1 || fail "generate failed"
 
 # --- info on the complete pair

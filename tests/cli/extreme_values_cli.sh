@@ -9,13 +9,7 @@ simslam="$1"
 src="$2"
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
-cat >"$tmp/seq.yaml" <<'YAML'
-scene: {type: procedural, num_rooms: 2, total_area: 30, texture_resolution: 32, seed: 4}
-trajectory: {type: tour, rate_hz: 10, max_speed: 0.6}
-camera: {width: 80, height: 60, hfov_deg: 80}
-renderer: {preset: fast}
-sensor: {depth: {model: kinect_v1}}
-YAML
+small_config "$tmp/seq.yaml" 80 60
 "$simslam" generate "$tmp/seq.yaml" --out "$tmp/seq" --frames 20 -q >/dev/null 2>&1
 "$simslam" slam "$tmp/seq" --out "$tmp/run" -q >/dev/null
 seq="$tmp/seq"

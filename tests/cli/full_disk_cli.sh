@@ -21,13 +21,8 @@ fi
 simslam="$1"
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
-# A sequence whose frames fill ~1.5 MB: 160x120, 30 frames.
-cat >"$tmp/seq.yaml" <<'YAML'
-scene: {type: procedural, num_rooms: 2, total_area: 30, texture_resolution: 32, seed: 4}
-trajectory: {type: tour, rate_hz: 10, max_speed: 0.6}
-camera: {width: 160, height: 120, hfov_deg: 80}
-renderer: {preset: fast}
-YAML
+# A sequence of a few MB: 160x120, 30 frames.
+small_config "$tmp/seq.yaml" 160 120
 "$simslam" generate "$tmp/seq.yaml" --out "$tmp/roomy" --frames 30 -q >/dev/null
 total_kb=$(du -sk "$tmp/roomy" | cut -f1)
 

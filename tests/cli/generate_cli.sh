@@ -10,14 +10,8 @@ src="$2"
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.bash"
 
 
-# A small, fast sequence: 80x60, 40 frames at 10 Hz.
-cat >"$tmp/ok.yaml" <<'YAML'
-scene: {type: procedural, num_rooms: 2, total_area: 30, texture_resolution: 32, seed: 4}
-trajectory: {type: tour, rate_hz: 10, max_speed: 0.6}
-camera: {width: 80, height: 60, hfov_deg: 80}
-renderer: {preset: fast}
-sensor: {depth: {model: kinect_v1}}
-YAML
+# A small, fast sequence: 80x60 at 10 Hz.
+small_config "$tmp/ok.yaml" 80 60
 
 # expect_bad NAME EXPECTED_MESSAGE_REGEX ARGS...: exit 2, exactly one stderr line matching.
 expect_bad() {
