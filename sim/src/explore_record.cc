@@ -88,6 +88,9 @@ void SequenceRecorder::Finish(const Scene& scene, const CollisionChecker& checke
   info.floor_z = floor_z;
   known["calibration.yaml"] = WriteCalibration(Join(dir_, "calibration.yaml"), writer_config_, sensor_, info);
   known.insert(files_.begin(), files_.end());
+  for (const char* name : {"gt_cloud.ply", "gt_grid.pgm", "gt_grid.yaml", "scene.ply"})
+    known[name] = HashFile(Join(dir_, name));
+
   DatasetManifest manifest;
   manifest.kind = "sequence";
   manifest.version = SIMSLAM_VERSION;
@@ -96,8 +99,6 @@ void SequenceRecorder::Finish(const Scene& scene, const CollisionChecker& checke
   manifest.config_text = config_.text;
   manifest.config_seed = config_.seed;
   manifest.config_scene_seed = scene_seed;
-  for (const char* name : {"gt_cloud.ply", "gt_grid.pgm", "gt_grid.yaml", "scene.ply"})
-    known[name] = HashFile(Join(dir_, name));
   for (const auto& [path, record] : known)
     manifest.files.push_back({path, record.bytes, HexDigest(record.fnv1a64)});
   manifest.scene_name = scene.name;
