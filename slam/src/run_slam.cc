@@ -373,6 +373,7 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   run["relocalizations"] = s.relocalizations;
   run["loops_detected"] = s.loops_detected;
   run["loops_accepted"] = s.loops_accepted;
+  run["loops_refused"] = {{"drift", s.loops_refused_drift}, {"residual", s.loops_refused_residual}};
   run["map_points"] = map.positions.size();
   run["floor_z"] = floor_z;
   // Why the frames that were not tracked failed (empty when most were).

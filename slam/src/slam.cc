@@ -964,7 +964,10 @@ struct SlamSystem::Impl {
     loop_edge.T_from_to = keyframes[candidate]->T_world_camera.Inverse() * T_world_loop;
     loop_edge.information = EdgeInformation();
     loop_edge.is_loop = true;
-    if (!WithinDrift(candidate, current, loop_edge.T_from_to)) return false;
+    if (!WithinDrift(candidate, current, loop_edge.T_from_to)) {
+      ++loops_refused_drift;
+      return false;
+    }
 
     std::map<int, SE3d> T_world_node;
     std::vector<PoseGraphEdge> edges;
@@ -993,6 +996,7 @@ struct SlamSystem::Impl {
     const PoseGraphEdgeError& error = summary.edge_errors.back();
     if (!summary.success || error.translation_m > o.loop.max_residual_m ||
         error.rotation_rad > o.loop.max_residual_deg * kRadPerDeg) {
+      ++loops_refused_residual;
       return false;
     }
     ++loops_accepted;
@@ -1122,6 +1126,8 @@ struct SlamSystem::Impl {
     s.dense_frames = dense_frames;
     s.loops_detected = loops_detected;
     s.loops_accepted = loops_accepted;
+    s.loops_refused_drift = loops_refused_drift;
+    s.loops_refused_residual = loops_refused_residual;
     s.map_points = static_cast<int>(
         std::count_if(points.begin(), points.end(), [](const MapPoint& p) { return !p.bad; }));
     s.times = times;
@@ -1193,7 +1199,7 @@ struct SlamSystem::Impl {
   std::vector<PoseGraphEdge> loops;
   std::vector<std::pair<int, int>> joins;  // (last keyframe of a segment, first of the next)
   std::map<int, double> join_gaps;         // first keyframe of a segment -> s since the last tracked frame
-  int loops_detected = 0, loops_accepted = 0;
+  int loops_detected = 0, loops_accepted = 0, loops_refused_drift = 0, loops_refused_residual = 0;
 
   // Tracking state (tracking thread; read under `mutex` by relocalisation).
   TrackingState state = TrackingState::kNotInitialized;

@@ -6,7 +6,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -29,9 +28,6 @@ namespace {
 
 // The cameras are 1 m above the floor.
 constexpr double kFloorZ = -1.0;
-// Reading the live grid is taking a shared pointer under a mutex: well under
-// a microsecond; this bound only catches a rebuild or copy per read.
-constexpr double kMaxLiveGridReadUs = 5.0;
 
 CameraModel TestCamera() {
   CameraModel camera;
@@ -231,14 +227,10 @@ TEST_P(SlamLiveGridTest, LiveGridAfterFinishEqualsBuildGrid) {
   options.local_ba.threaded = GetParam();
   SlamSystem slam(calibration.camera, options, *calibration.camera_height_m);
   EXPECT_EQ(slam.LiveGrid()->width, 0);
-  std::vector<double> read_us;
   for (const SequenceFrame& frame : ReadSequenceFrames(seq)) {
     const TrackResult r = slam.Track(frame.t_rgb_ns, ReadImageRgb8(frame.rgb_path),
                                      DecodeDepth(ReadImageU16(frame.depth_path), calibration.depth_scale));
-    const auto start = std::chrono::steady_clock::now();
     const std::shared_ptr<const OccupancyGrid> live = slam.LiveGrid();
-    read_us.push_back(
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
     // Inline mapping has integrated every keyframe by the time Track returns.
     if (!GetParam() && r.keyframe) {
       EXPECT_GT(Count(*live, OccupancyGrid::kFree), 0);
@@ -250,13 +242,13 @@ TEST_P(SlamLiveGridTest, LiveGridAfterFinishEqualsBuildGrid) {
   const OccupancyGrid built = slam.BuildGrid(0.0);
   EXPECT_GT(Count(built, OccupancyGrid::kOccupied), 50);
   EXPECT_TRUE(SameCells(*slam.LiveGrid(), built));
-  std::sort(read_us.begin(), read_us.end());
-  EXPECT_LT(read_us[read_us.size() / 2], kMaxLiveGridReadUs);
+  // A read hands out the shared snapshot, never a copy or a rebuild (its
+  // speed is bench_slam's BM_LiveGridRead).
+  EXPECT_EQ(slam.LiveGrid().get(), slam.LiveGrid().get());
   std::vector<double> update_ms = summary.times.live_grid;
   std::sort(update_ms.begin(), update_ms.end());
-  std::printf("live grid: %zu keyframes, update median %.2f ms, max %.2f ms; read median %.2f us\n",
-              update_ms.size(), update_ms[update_ms.size() / 2], update_ms.back(),
-              read_us[read_us.size() / 2]);
+  std::printf("live grid: %zu keyframes, update median %.2f ms, max %.2f ms\n", update_ms.size(),
+              update_ms[update_ms.size() / 2], update_ms.back());
 }
 
 INSTANTIATE_TEST_SUITE_P(Mapping, SlamLiveGridTest, ::testing::Values(false, true),

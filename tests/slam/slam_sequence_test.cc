@@ -91,6 +91,10 @@ TEST_F(SlamSequenceTest, LoopIsClosedAndLowersTheDriftWhereItCloses) {
   const RunSlamResult closed = Run(seq, "closed", with_loops);
   const RunSlamResult open = Run(seq, "open", odometry);
   EXPECT_GE(closed.summary.loops_accepted, 1);
+  // Every verified loop is accepted or refused for a stated reason.
+  EXPECT_EQ(closed.summary.loops_detected, closed.summary.loops_accepted +
+                                               closed.summary.loops_refused_drift +
+                                               closed.summary.loops_refused_residual);
   ASSERT_EQ(closed.summary.tracked_frames, open.summary.tracked_frames);
   const std::vector<StampedPose> gt = ReadTumTrajectory(seq + "/groundtruth.txt");
   // The translation error of the last pose relative to the first.

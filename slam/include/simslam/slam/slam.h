@@ -68,6 +68,11 @@ struct SlamSummary {
   int relocalizations = 0;
   int loops_detected = 0;  // candidates that passed geometric verification
   int loops_accepted = 0;  // and fit the pose graph
+  // Of loops_detected, those refused: the correction was more than the
+  // odometry can have drifted (or a join between segments was not where
+  // the camera could have been), or the pose graph could not fit them.
+  int loops_refused_drift = 0;
+  int loops_refused_residual = 0;
   int map_points = 0;
   // Empty when at least half the frames were tracked; else why the frames
   // that were not tracked failed, the most common of: "no features", "no
