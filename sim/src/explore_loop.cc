@@ -26,6 +26,7 @@
 #include "simslam/renderer/sensor.h"
 #include "simslam/sim/explore_score.h"
 #include "simslam/sim/generate_config.h"
+#include "simslam/slam/run_slam.h"
 #include "simslam/slam/slam.h"
 
 namespace simslam {
@@ -376,15 +377,10 @@ ExploreSummary RunExplore(const ExploreConfig& config, const ExploreRunOptions& 
     const bool slam_pose = config.pose == PoseSource::kSlam;
     std::unique_ptr<SlamSystem> slam;
     if (slam_pose) {
-      SlamOptions slam_options = config.slam;
-      // A slam: file states its own depth noise; the built-in defaults are a
-      // depth sensor's, so a network's replace them.
-      const std::optional<DepthNoise> noise = depth_provider->Noise();
-      if (noise && config.slam_config.empty()) {
-        slam_options.tracking.depth_sigma_m = noise->sigma_m;
-        slam_options.tracking.depth_sigma_growth = noise->sigma_growth;
-      }
-      slam = std::make_unique<SlamSystem>(config.camera, slam_options, robot.camera_height);
+      slam = std::make_unique<SlamSystem>(
+          config.camera,
+          WithProviderDepthNoise(config.slam, *depth_provider, /*config_given=*/!config.slam_config.empty()),
+          robot.camera_height);
     }
     const std::unique_ptr<ExplorationPolicy> policy = CreatePolicy(config.policy, config.policy_options);
     std::optional<sim_internal::SequenceRecorder> recorder;

@@ -193,6 +193,15 @@ const char* DepthSourceName(DepthSource source) {
   return "?";
 }
 
+SlamOptions WithProviderDepthNoise(SlamOptions slam, const DepthProvider& provider, bool config_given) {
+  const std::optional<DepthNoise> noise = provider.Noise();
+  if (noise && !config_given) {
+    slam.tracking.depth_sigma_m = noise->sigma_m;
+    slam.tracking.depth_sigma_growth = noise->sigma_growth;
+  }
+  return slam;
+}
+
 RunSlamResult RunSlam(const RunSlamOptions& options) {
   const fs::path seq(options.seq_dir);
   std::error_code ec;
@@ -247,14 +256,8 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
 
   RunSlamResult result;
   const double camera_height = calibration.camera_height_m.value_or(0.0);
-  // A --config states its own depth noise; the built-in defaults are a
-  // depth sensor's, so the network's replace them.
-  SlamOptions slam_options = options.slam;
-  const std::optional<DepthNoise> noise = provider->Noise();
-  if (noise && options.config_path.empty()) {
-    slam_options.tracking.depth_sigma_m = noise->sigma_m;
-    slam_options.tracking.depth_sigma_growth = noise->sigma_growth;
-  }
+  const SlamOptions slam_options =
+      WithProviderDepthNoise(options.slam, *provider, /*config_given=*/!options.config_path.empty());
   SlamSystem slam(camera, slam_options, camera_height);
   SessionRecorder recorder(camera, slam_options);
   std::vector<double> depth_ms;  // the provider's time per frame (the network's, for mono)

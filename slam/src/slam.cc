@@ -386,10 +386,14 @@ struct SlamSystem::Impl {
   // map points' depths to the frame's (already scaled) depths at them
   // updates the scale, and the frame's depths take the correction.
   void CorrectDepthScale(Features& f, const Matches& matches, const SE3d& T_world_camera) {
-    const std::optional<double> correction = MedianDepthRatio(f, matches, T_world_camera);
-    if (!correction) return;
-    depth_scale *= *correction;
-    for (float& z : f.depth) z *= static_cast<float>(*correction);
+    if (const std::optional<double> correction = MedianDepthRatio(f, matches, T_world_camera))
+      ScaleDepth(f, *correction);
+  }
+
+  // The frame's depths and the running depth scale take a correction.
+  void ScaleDepth(Features& f, double correction) {
+    depth_scale *= correction;
+    for (float& z : f.depth) z *= static_cast<float>(correction);
   }
 
   // The median of the matched map points' depths in the camera over the
@@ -414,9 +418,7 @@ struct SlamSystem::Impl {
   void RescaleToMap(Features& f, const SE3d& predicted) {
     const Matches matches = SearchByProjection(f, LocalPoints(), predicted, o.tracking.search_radius_px);
     const std::optional<double> correction = MedianDepthRatio(f, matches, predicted);
-    if (!correction || std::abs(*correction - 1.0) < kMaxUntrackedScaleChange) return;
-    depth_scale *= *correction;
-    for (float& z : f.depth) z *= static_cast<float>(*correction);
+    if (correction && std::abs(*correction - 1.0) >= kMaxUntrackedScaleChange) ScaleDepth(f, *correction);
   }
 
   static ImageF32 Scaled(const ImageF32& depth, double scale) {

@@ -66,6 +66,11 @@ struct RunSlamResult {
 // complete, and a rerun into it is allowed.
 RunSlamResult RunSlam(const RunSlamOptions& options);
 
+// `slam` with the depth provider's noise in place of the built-in depth
+// sensor's, unless the user's SLAM config (`config_given`) states its own.
+// The slam runner and the closed loop both use it.
+SlamOptions WithProviderDepthNoise(SlamOptions slam, const DepthProvider& provider, bool config_given);
+
 // The name of the mark of a run folder being written.
 inline constexpr const char* kIncompleteMarkName = "run.incomplete";
 
