@@ -233,5 +233,32 @@ TEST(TourRegressionTest, RobotTourShortOfTheClearanceAtOneCornerIsReplannedThere
   EXPECT_GE(MinClearance(poses, checker), options.clearance);
 }
 
+// The bug: goals were picked from a free-space component labelled with
+// diagonal steps between two blocked cells, which A* (rightly) refuses, so a
+// leg between two goals of one "component" had no path and generate aborted
+// on an internal check (office seed 1085 of tools/train_depth.py's data).
+// Components and A* now take the same steps.
+TEST(TourRegressionTest, GoalsOfOneComponentAreJoinedByAPathInACrowdedOffice) {
+  ProceduralOptions office;
+  office.layout = "office";
+  office.num_rooms = 6;
+  office.total_area = 100.0;
+  office.furniture_density = 0.8;
+  office.texture_set = "rich";
+  office.seed = 1085;
+  const Scene scene = GenerateProceduralScene(office);
+  const CollisionChecker checker(scene);
+  TrajectoryOptions options = ParseTrajectoryOptions(ConfigNode::LoadString(
+      "{type: tour, rate_hz: 2, max_speed: 0.5, camera_height: 1.1, motion: {model: handheld}, "
+      "tour: {max_rooms: 3}}",
+      "office tour"));
+  options.seed = 1085;
+
+  TrajectorySummary summary;
+  const std::vector<StampedPose> poses = GenerateTrajectory(options, scene, checker, &summary);
+  EXPECT_EQ(summary.rooms_visited.size(), 3u);
+  EXPECT_GE(MinClearance(poses, checker), options.clearance);
+}
+
 }  // namespace
 }  // namespace simslam

@@ -111,7 +111,15 @@ class FloorGrid {
   int height() const { return height_; }
   double resolution() const { return resolution_; }
 
-  // Connected components of free cells (8-neighbourhood); -1 = blocked.
+  // Whether one step from c by (dx, dy) stays on free cells: 8 neighbours,
+  // no diagonal squeezing between two blocked cells.
+  bool CanStep(const Cell& c, int dx, int dy) const {
+    if ((dx == 0 && dy == 0) || !Free({c.x + dx, c.y + dy})) return false;
+    return dx == 0 || dy == 0 || (Free({c.x + dx, c.y}) && Free({c.x, c.y + dy}));
+  }
+
+  // Connected components of free cells under CanStep, so that A* connects
+  // any two cells of one component; -1 = blocked.
   std::vector<int> Components() const {
     std::vector<int> label(size(), -1);
     int next = 0;
@@ -126,7 +134,7 @@ class FloorGrid {
           for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
               const Cell n{c.x + dx, c.y + dy};
-              if (Free(n) && label[Index(n)] < 0) label[Index(n)] = next, stack.push_back(n);
+              if (CanStep(c, dx, dy) && label[Index(n)] < 0) label[Index(n)] = next, stack.push_back(n);
             }
           }
         }
@@ -146,7 +154,7 @@ class FloorGrid {
     return true;
   }
 
-  // A* over 8 neighbours, no diagonal squeezing between two blocked cells.
+  // A* over CanStep's moves.
   std::vector<Cell> Plan(const Cell& from, const Cell& to) const {
     const double inf = std::numeric_limits<double>::infinity();
     std::vector<double> g(size(), inf);
@@ -168,8 +176,7 @@ class FloorGrid {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const Cell n{c.x + dx, c.y + dy};
-          if ((dx == 0 && dy == 0) || !Free(n)) continue;
-          if (dx != 0 && dy != 0 && (!Free({c.x + dx, c.y}) || !Free({c.x, c.y + dy}))) continue;
+          if (!CanStep(c, dx, dy)) continue;
           const double step = resolution_ * ((dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0);
           const double candidate = g[index] + step * 0.5 * (Cost(c) + Cost(n));
           if (candidate < g[Index(n)]) {
