@@ -31,7 +31,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 # Network input (width, height): 4:3 like both shipped cameras, divisible by
-# the encoder's stride 16; 192x144 trained 3x slower on the shared 2 cores.
+# the encoder's stride 16; 192x144 costs 2.25x the training time per step.
 INPUT_W, INPUT_H = 128, 96
 # Focal length (px at the input size) the normalised output refers to: about
 # the middle of the training cameras' (64 .. 140 px after resizing and crops).
@@ -206,21 +206,21 @@ def dw_sep(cin, cout, stride=1, k=3):
 
 
 class FastDepthSim(nn.Module):
-    """FastDepth (Wofk et al. 2019) shrunk for 2 CPU cores: a half-width
-    MobileNet encoder to stride 16, a decoder of 5x5 depthwise-separable
+    """FastDepth (Wofk et al. 2019) sized for 2 CPU cores: MobileNet's
+    encoder at full width to stride 16, a decoder of 5x5 depthwise-separable
     blocks with nearest upsampling and additive skips from the encoder."""
 
     def __init__(self):
         super().__init__()
-        self.enc2 = nn.Sequential(conv_bn(3, 16, 3, 2), dw_sep(16, 32))                      # /2, 32
-        self.enc4 = nn.Sequential(dw_sep(32, 64, 2), dw_sep(64, 64))                         # /4, 64
-        self.enc8 = nn.Sequential(dw_sep(64, 128, 2), dw_sep(128, 128))                      # /8, 128
-        self.enc16 = nn.Sequential(dw_sep(128, 256, 2), *[dw_sep(256, 256) for _ in range(4)])  # /16
-        self.dec8 = dw_sep(256, 128, k=5)
-        self.dec4 = dw_sep(128, 64, k=5)
-        self.dec2 = dw_sep(64, 32, k=5)
-        self.dec1 = dw_sep(32, 16, k=5)
-        self.head = nn.Sequential(dw_sep(16, 16), nn.Conv2d(16, 1, 1))
+        self.enc2 = nn.Sequential(conv_bn(3, 32, 3, 2), dw_sep(32, 64))                       # /2, 64
+        self.enc4 = nn.Sequential(dw_sep(64, 128, 2), dw_sep(128, 128))                      # /4, 128
+        self.enc8 = nn.Sequential(dw_sep(128, 256, 2), dw_sep(256, 256))                     # /8, 256
+        self.enc16 = nn.Sequential(dw_sep(256, 512, 2), *[dw_sep(512, 512) for _ in range(4)])  # /16
+        self.dec8 = dw_sep(512, 256, k=5)
+        self.dec4 = dw_sep(256, 128, k=5)
+        self.dec2 = dw_sep(128, 64, k=5)
+        self.dec1 = dw_sep(64, 32, k=5)
+        self.head = nn.Sequential(dw_sep(32, 32), nn.Conv2d(32, 1, 1))
 
     def forward(self, x):
         up = lambda t: F.interpolate(t, scale_factor=2.0, mode="nearest")
@@ -341,18 +341,20 @@ def main():
     p.add_argument("--out", default="depth/models/fastdepth_sim.onnx", help="ONNX model to write")
     p.add_argument("--fixtures", default="", help="write the C++ test fixtures (parity input/output) here")
     p.add_argument("--report", default="", help="write training and held-out figures as JSON here")
-    p.add_argument("--train-seeds", default="1000:1048", help="A:B, scene/trajectory seeds trained on")
+    p.add_argument("--train-seeds", default="1000:1144", help="A:B, scene/trajectory seeds trained on")
     p.add_argument("--heldout-seeds", default="5000:5006", help="A:B, disjoint seeds scored after training")
     p.add_argument("--frames", type=int, default=50, help="frames rendered per training seed")
     p.add_argument("--heldout-frames", type=int, default=30, help="frames rendered per held-out seed")
     p.add_argument("--width", type=int, default=320)
     p.add_argument("--height", type=int, default=240)
-    p.add_argument("--epochs", type=int, default=6)
+    p.add_argument("--epochs", type=int, default=13)
     p.add_argument("--max-iters", type=int, default=0, help="stop after this many iterations (0 = all epochs)")
     p.add_argument("--batch", type=int, default=16)
     p.add_argument("--lr", type=float, default=2e-3)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--checkpoint", default="",
+                   help="save the training state here after every epoch; a run given an existing one resumes it")
     a = p.parse_args()
 
     torch.set_num_threads(a.threads)
@@ -385,6 +387,18 @@ def main():
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=a.lr, total_steps=total, pct_start=0.1)
     t1 = time.time()
     step = 0
+    if a.checkpoint and os.path.exists(a.checkpoint):
+        state = torch.load(a.checkpoint)
+        if state["total"] != total or state["frames"] != n:
+            sys.exit(f"train_depth: {a.checkpoint}: saved for {state['total']} steps on {state['frames']} frames, "
+                     f"this run has {total} on {n}; remove it or pass the same settings")
+        model.load_state_dict(state["model"])
+        opt.load_state_dict(state["opt"])
+        sched.load_state_dict(state["sched"])
+        rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        step = state["step"]
+        print(f"train_depth: resumed {a.checkpoint} at step {step}/{total}", flush=True)
     model.train()
     while step < total:
         order = rng.permutation(n)
@@ -401,6 +415,12 @@ def main():
             if step % 50 == 0 or step == total:
                 print(f"train_depth: step {step}/{total} loss {loss.item():.4f} "
                       f"{time.time() - t1:.0f} s", flush=True)
+        if a.checkpoint:
+            state = {"model": model.state_dict(), "opt": opt.state_dict(), "sched": sched.state_dict(),
+                     "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "step": step,
+                     "total": total, "frames": n}
+            torch.save(state, a.checkpoint + ".tmp")
+            os.replace(a.checkpoint + ".tmp", a.checkpoint)
     t_train = time.time() - t1
     model.eval()
 

@@ -20,6 +20,7 @@ tracking:
   depth_sigma_m: 0.0012   # depth noise sigma(z) = depth_sigma_m + depth_sigma_growth (z - 0.4)^2
   depth_sigma_growth: 0.0019
   relocalization_attempts: 5
+  relocalization_frames: 3 # frames in a row that must agree before a relocalisation is taken
   max_speed_mps: 3.0       # faster implied motion = a wrong pose (lost)
   max_angular_speed_dps: 360.0
   max_bridge_s: 1.0        # untracked frames this soon after a tracked one get the motion model's pose

@@ -107,11 +107,13 @@ class MonoDepthProvider : public DepthProvider {
   }
   const char* Name() const override { return "mono"; }
   bool UsesSequenceDepth() const override { return false; }
-  // The network errs by ~15-20 % of depth (held-out AbsRel), not by a depth
+  // The network errs by ~8-10 % of depth (held-out AbsRel), not by a depth
   // sensor's millimetres. With the sensor's sigma, bundle adjustment trusted
   // the network's depth over the image and the demo sequence tracked 41 % of
-  // its frames; with these, 98 % (docs/depth.md).
-  std::optional<DepthNoise> Noise() const override { return DepthNoise{0.05, 0.03}; }
+  // its frames; with these, all. Odometry on it drifts by decimetres over a
+  // room, not by a sensor's 1 %: with the sensor's loop drift limits every
+  // loop of the held-out icl-like sequence was refused (docs/depth.md).
+  std::optional<DepthNoise> Noise() const override { return DepthNoise{0.05, 0.03, 0.3, 0.25, 3.0}; }
 
   ImageF32 Depth(const ImageRgb8& rgb, ImageF32 /*sequence_depth_z*/) override {
     CheckSize("the RGB image", rgb.width, rgb.height, camera_);

@@ -21,6 +21,8 @@ constexpr float kPointsPart = 0.07f;
 constexpr double kAgreementRatio = 0.03;
 constexpr double kAgreementOffsetM = 0.01;
 constexpr int kAgreementStride = 4;  // pixels sampled in each direction
+// ... or within this many standard deviations of the depth noise, if wider.
+constexpr double kAgreementSigmas = 3.0;
 
 cv::Mat Grey(const ImageRgb8& rgb) {
   const cv::Mat view(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
@@ -70,24 +72,47 @@ std::optional<DenseAlignment> DenseOdometry::Align(const ImageRgb8& rgb, const I
 }
 
 DenseAlignment DenseOdometry::Agreement(const ImageF32& depth_z_m, const SE3d& T_keyframe_camera) const {
+  if (keyframe_depth_.empty()) return {T_keyframe_camera, 0.0, 0};
+  return DepthAgreement(camera_, depth_z_m, keyframe_depth_, 1, T_keyframe_camera, min_depth_, max_depth_);
+}
+
+cv::Mat SampleDepth(const ImageF32& depth_z_m, int stride) {
+  cv::Mat sampled((depth_z_m.height + stride - 1) / stride, (depth_z_m.width + stride - 1) / stride,
+                  CV_32FC1);
+  for (int v = 0; v < sampled.rows; ++v) {
+    for (int u = 0; u < sampled.cols; ++u) {
+      sampled.at<float>(v, u) =
+          depth_z_m.data[static_cast<size_t>(v * stride) * depth_z_m.width + u * stride];
+    }
+  }
+  return sampled;
+}
+
+DenseAlignment DepthAgreement(const CameraModel& camera, const ImageF32& depth_z_m,
+                              const cv::Mat& keyframe_depth, int keyframe_stride,
+                              const SE3d& T_keyframe_camera, double min_depth, double max_depth,
+                              double sigma_m, double sigma_growth) {
   DenseAlignment a;
   a.T_keyframe_camera = T_keyframe_camera;
-  if (keyframe_depth_.empty()) return a;
   int agree = 0;
   for (int v = 0; v < depth_z_m.height; v += kAgreementStride) {
     for (int u = 0; u < depth_z_m.width; u += kAgreementStride) {
       const float z = depth_z_m.data[static_cast<size_t>(v) * depth_z_m.width + u];
-      if (!(z >= min_depth_ && z <= max_depth_)) continue;
-      const Eigen::Vector3d p_camera((u - camera_.cx) / camera_.fx * z, (v - camera_.cy) / camera_.fy * z, z);
+      if (!(z >= min_depth && z <= max_depth)) continue;
+      const Eigen::Vector3d p_camera((u - camera.cx) / camera.fx * z, (v - camera.cy) / camera.fy * z, z);
       const Eigen::Vector3d p_keyframe = T_keyframe_camera * p_camera;
-      if (p_keyframe.z() < min_depth_) continue;
-      const int ku = static_cast<int>(std::lround(camera_.fx * p_keyframe.x() / p_keyframe.z() + camera_.cx));
-      const int kv = static_cast<int>(std::lround(camera_.fy * p_keyframe.y() / p_keyframe.z() + camera_.cy));
-      if (ku < 0 || kv < 0 || ku >= keyframe_depth_.cols || kv >= keyframe_depth_.rows) continue;
-      const float zk = keyframe_depth_.at<float>(kv, ku);
-      if (!(zk >= min_depth_ && zk <= max_depth_)) continue;
+      if (p_keyframe.z() < min_depth) continue;
+      const int ku = static_cast<int>(
+          std::lround((camera.fx * p_keyframe.x() / p_keyframe.z() + camera.cx) / keyframe_stride));
+      const int kv = static_cast<int>(
+          std::lround((camera.fy * p_keyframe.y() / p_keyframe.z() + camera.cy) / keyframe_stride));
+      if (ku < 0 || kv < 0 || ku >= keyframe_depth.cols || kv >= keyframe_depth.rows) continue;
+      const float zk = keyframe_depth.at<float>(kv, ku);
+      if (!(zk >= min_depth && zk <= max_depth)) continue;
       ++a.compared;
-      if (std::abs(zk - p_keyframe.z()) <= kAgreementRatio * zk + kAgreementOffsetM) ++agree;
+      const double sigma = sigma_m + sigma_growth * (zk - 0.4) * (zk - 0.4);
+      const double tolerance = std::max(kAgreementRatio * zk + kAgreementOffsetM, kAgreementSigmas * sigma);
+      if (std::abs(zk - p_keyframe.z()) <= tolerance) ++agree;
     }
   }
   a.agreement = a.compared > 0 ? static_cast<double>(agree) / a.compared : 0.0;

@@ -198,6 +198,9 @@ SlamOptions WithProviderDepthNoise(SlamOptions slam, const DepthProvider& provid
   if (noise && !config_given) {
     slam.tracking.depth_sigma_m = noise->sigma_m;
     slam.tracking.depth_sigma_growth = noise->sigma_growth;
+    slam.loop.max_drift_m = std::max(slam.loop.max_drift_m, noise->drift_m);
+    slam.loop.max_drift_ratio = std::max(slam.loop.max_drift_ratio, noise->drift_ratio);
+    slam.loop.max_drift_deg_per_m = std::max(slam.loop.max_drift_deg_per_m, noise->drift_deg_per_m);
   }
   return slam;
 }
@@ -377,6 +380,8 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   run["loops_detected"] = s.loops_detected;
   run["loops_accepted"] = s.loops_accepted;
   run["loops_refused"] = {{"drift", s.loops_refused_drift}, {"residual", s.loops_refused_residual}};
+  run["relocalizations_refused"] = {{"motion", s.relocalizations_refused_motion},
+                                    {"depth", s.relocalizations_refused_depth}};
   run["map_points"] = map.positions.size();
   run["floor_z"] = floor_z;
   // Why the frames that were not tracked failed (empty when most were).

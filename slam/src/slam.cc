@@ -56,6 +56,13 @@ constexpr int kRelocalizationCandidates = 5;
 // Relocalisation has no motion prior to check against, so it asks for more
 // support than tracking (ORB-SLAM's threshold).
 constexpr int kMinRelocalizationInliers = 50;
+// A relocalisation must also agree with the found keyframe's depth (kept at
+// every 4th pixel): this fraction of the frame's depth that lands on it,
+// where at least kMinDenseCompared pixels do (a frame without depth is
+// judged by its features alone). Looser than the dense fallback's 80 %: a
+// relocalised view is farther from its keyframe, so more of it is occluded.
+constexpr int kKeyframeDepthStride = 4;
+constexpr double kMinRelocalizationAgreement = 0.6;
 // Information of the weak edge that joins a new segment to the previous one:
 // it keeps the graph connected without pulling the segment anywhere.
 constexpr double kSegmentJoinInformation = 1e-6;
@@ -100,6 +107,7 @@ struct Keyframe {
   std::vector<int> point_of_keypoint;  // map point id or -1
   int segment = 0;
   int parent = -1;  // previous keyframe of the segment at creation; -1 starts a segment
+  cv::Mat depth;    // every kKeyframeDepthStride-th pixel of its depth, for relocalisation's depth check
 };
 
 struct FrameRecord {
@@ -205,6 +213,7 @@ struct SlamSystem::Impl {
       }
       if (tracked) {
         if (state != TrackingState::kTracking) state = TrackingState::kTracking;
+        streak = {};
         Accept(t_ns, std::move(f), tracked->first, tracked->second, rgb, depth, &result, dense_tracked);
       } else {
         state = TrackingState::kLost;
@@ -214,6 +223,7 @@ struct SlamSystem::Impl {
         const std::optional<std::pair<int, SE3d>> found = Relocalize(f);
         lock.lock();
         std::optional<std::pair<SE3d, Matches>> relocalized;
+        bool awaiting_confirmation = false;
         if (found) {
           // The local map around the keyframe found confirms the pose.
           const int previous_reference = reference;
@@ -221,10 +231,23 @@ struct SlamSystem::Impl {
           relocalized = TrackLocalMap(f, found->second);
           // A place seen elsewhere (repeated furniture, textures) can match
           // as well as the right one; the camera cannot have got there
-          // faster than it moves.
-          if (relocalized && !PlausibleMotion(relocalized->first, t_ns)) relocalized.reset();
+          // faster than it moves, its depth must be that place's, and the
+          // next frames must find the same place.
+          if (relocalized && !PlausibleMotion(relocalized->first, t_ns)) {
+            relocalized.reset();
+            ++relocalizations_refused_motion;
+          }
+          if (relocalized && !DepthAgrees(found->first, depth, relocalized->first)) {
+            relocalized.reset();
+            ++relocalizations_refused_depth;
+          }
+          if (relocalized && !Confirmed(t_ns, relocalized->first)) {
+            relocalized.reset();
+            awaiting_confirmation = true;
+          }
           if (!relocalized) reference = previous_reference;
         }
+        if (!awaiting_confirmation) streak = {};
         if (relocalized) {
           ++relocalizations;
           lost_attempts = 0;
@@ -234,7 +257,7 @@ struct SlamSystem::Impl {
           last = {last.t_ns, reference, keyframes[reference]->T_world_camera.Inverse() * relocalized->first};
           state = TrackingState::kRelocalized;
           Accept(t_ns, std::move(f), relocalized->first, relocalized->second, rgb, depth, &result);
-        } else if (f.WithDepth() >= kMinInitialPoints &&
+        } else if (!awaiting_confirmation && f.WithDepth() >= kMinInitialPoints &&
                    ++lost_attempts > o.tracking.relocalization_attempts && !recent) {
           // A new segment where the camera was last seen; the next loop
           // closure between the segments puts it in place.
@@ -310,10 +333,35 @@ struct SlamSystem::Impl {
   // off look as well supported as the right one, and the motion prior then
   // extrapolates the error frame after frame; a speed limit stops that.
   bool PlausibleMotion(const SE3d& T_world_camera, int64_t t_ns) const {
-    const double dt = std::max(1e-3, 1e-9 * static_cast<double>(t_ns - last.t_ns));
-    const SE3d step = LastPose().Inverse() * T_world_camera;
+    return PlausibleStep(LastPose(), last.t_ns, T_world_camera, t_ns);
+  }
+  bool PlausibleStep(const SE3d& T_world_from, int64_t from_t_ns, const SE3d& T_world_to,
+                     int64_t to_t_ns) const {
+    const double dt = std::max(1e-3, 1e-9 * static_cast<double>(to_t_ns - from_t_ns));
+    const SE3d step = T_world_from.Inverse() * T_world_to;
     return step.translation().norm() <= o.tracking.max_speed_mps * dt &&
            RotationAngle(step.rotation()) <= o.tracking.max_angular_speed_dps * kRadPerDeg * dt;
+  }
+
+  // Whether the frame's depth, at T_world_camera, agrees with keyframe
+  // `id`'s (within the depth noise; depth_scale_correction's scale applied).
+  bool DepthAgrees(int id, const ImageF32& depth, const SE3d& T_world_camera) const {
+    const Keyframe& kf = *keyframes[id];
+    const SE3d T_keyframe_camera = kf.T_world_camera.Inverse() * T_world_camera;
+    const DenseAlignment a = DepthAgreement(
+        camera, o.depth_scale_correction && depth_scale != 1.0 ? Scaled(depth, depth_scale) : depth, kf.depth,
+        kKeyframeDepthStride, T_keyframe_camera, o.tracking.min_depth, o.map.max_depth,
+        o.tracking.depth_sigma_m, o.tracking.depth_sigma_growth);
+    return a.compared < kMinDenseCompared || a.agreement >= kMinRelocalizationAgreement;
+  }
+
+  // Whether this relocalised pose makes relocalization_frames frames in a
+  // row whose poses follow each other at a plausible speed.
+  bool Confirmed(int64_t t_ns, const SE3d& T_world_camera) {
+    const bool follows =
+        streak.frames > 0 && PlausibleStep(streak.T_world_camera, streak.t_ns, T_world_camera, t_ns);
+    streak = {follows ? streak.frames + 1 : 1, t_ns, T_world_camera};
+    return streak.frames >= o.tracking.relocalization_frames;
   }
 
   SE3d LastPose() const { return keyframes[last.ref_keyframe]->T_world_camera * last.T_ref_camera; }
@@ -486,6 +534,9 @@ struct SlamSystem::Impl {
     kf->segment = parent >= 0 ? keyframes[parent]->segment : segment;
     if (parent >= 0) segment = kf->segment;
     kf->parent = parent;
+    kf->depth =
+        SampleDepth(o.depth_scale_correction && depth_scale != 1.0 ? Scaled(depth, depth_scale) : depth,
+                    kKeyframeDepthStride);
     const Features& kf_features = kf->features;
     kf->point_of_keypoint.assign(kf_features.size(), -1);
     for (const auto& [kp, pid] : matches) {
@@ -1130,6 +1181,8 @@ struct SlamSystem::Impl {
     s.loops_accepted = loops_accepted;
     s.loops_refused_drift = loops_refused_drift;
     s.loops_refused_residual = loops_refused_residual;
+    s.relocalizations_refused_motion = relocalizations_refused_motion;
+    s.relocalizations_refused_depth = relocalizations_refused_depth;
     s.map_points = static_cast<int>(
         std::count_if(points.begin(), points.end(), [](const MapPoint& p) { return !p.bad; }));
     s.times = times;
@@ -1226,6 +1279,13 @@ struct SlamSystem::Impl {
   Landmarks previous;  // the last tracked frame's keypoints with depth
   int segment = 0;
   int relocalizations = 0;
+  int relocalizations_refused_motion = 0, relocalizations_refused_depth = 0;
+  // The relocalised frames in a row so far (relocalization_frames), the last of them.
+  struct RelocalizationStreak {
+    int frames = 0;
+    int64_t t_ns = 0;
+    SE3d T_world_camera;
+  } streak;
   int frames_seen = 0;
   int64_t last_t_ns = 0;
   SlamStageTimes times;                                            // features and tracking

@@ -52,6 +52,8 @@ bool TrackingOptions::IsValid(std::string* why) const {
   if (!(depth_sigma_m > 0.0)) return Fail(why, "depth_sigma_m must be > 0");
   if (!(depth_sigma_growth >= 0.0)) return Fail(why, "depth_sigma_growth must be >= 0");
   if (relocalization_attempts < 0) return Fail(why, "relocalization_attempts must be >= 0");
+  if (relocalization_frames < 1 || relocalization_frames > 100)
+    return Fail(why, "relocalization_frames must be in [1, 100]");
   if (!(max_speed_mps > 0.0)) return Fail(why, "max_speed_mps must be > 0");
   if (!(max_angular_speed_dps > 0.0)) return Fail(why, "max_angular_speed_dps must be > 0");
   if (!(max_bridge_s >= 0.0)) return Fail(why, "max_bridge_s must be >= 0");
@@ -117,6 +119,7 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
                    {"depth_sigma_m", t.depth_sigma_m},
                    {"depth_sigma_growth", t.depth_sigma_growth},
                    {"relocalization_attempts", t.relocalization_attempts},
+                   {"relocalization_frames", t.relocalization_frames},
                    {"max_speed_mps", t.max_speed_mps},
                    {"max_angular_speed_dps", t.max_angular_speed_dps},
                    {"max_bridge_s", t.max_bridge_s},
@@ -185,8 +188,8 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
   ReadSection(root, "tracking", &o.tracking, [](const ConfigNode& n, TrackingOptions* t) {
     n.ExpectKeys({"reprojection_error_px", "min_inliers", "ransac_iterations", "search_radius_px",
                   "max_hamming", "match_ratio", "local_keyframes", "min_depth", "max_depth", "depth_sigma_m",
-                  "depth_sigma_growth", "relocalization_attempts", "max_speed_mps", "max_angular_speed_dps",
-                  "max_bridge_s", "dense_fallback"});
+                  "depth_sigma_growth", "relocalization_attempts", "relocalization_frames", "max_speed_mps",
+                  "max_angular_speed_dps", "max_bridge_s", "dense_fallback"});
     Read(n, "reprojection_error_px", &t->reprojection_error_px);
     Read(n, "min_inliers", &t->min_inliers);
     Read(n, "ransac_iterations", &t->ransac_iterations);
@@ -199,6 +202,7 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     Read(n, "depth_sigma_m", &t->depth_sigma_m);
     Read(n, "depth_sigma_growth", &t->depth_sigma_growth);
     Read(n, "relocalization_attempts", &t->relocalization_attempts);
+    Read(n, "relocalization_frames", &t->relocalization_frames);
     Read(n, "max_speed_mps", &t->max_speed_mps);
     Read(n, "max_angular_speed_dps", &t->max_angular_speed_dps);
     Read(n, "max_bridge_s", &t->max_bridge_s);

@@ -33,6 +33,10 @@ constexpr int kDepthlessFrames = 15;      // 0.5 s without any depth
 constexpr int kBlackFrames = 20;          // 0.67 s, within tracking.max_bridge_s
 constexpr int kTexturelessFrames = 45;    // 1.5 s of uniform grey, longer than max_bridge_s
 constexpr double kDepthScaleJump = 1.25;  // a monocular network's depth, suddenly 25 % long
+constexpr int kLongBlackFrames = 45;      // 1.5 s, longer than max_bridge_s: relocalisation finds the camera
+// Frames bridged for max_bridge_s before the camera is found keep the motion
+// model's prediction, which drifts: the run's ATE allowance.
+constexpr double kMaxAteRelocalizedM = 0.03;
 // Reprojection of a keyframe's camera-frame point onto its own keypoint:
 // at most this many pixels (times the pyramid scale) for this fraction.
 constexpr double kMaxKeyframeReprojectionPx = 3.0;
@@ -67,6 +71,15 @@ class SlamRobustnessTest : public test::TempDirTest {
     return EvaluateTrajectory(ReadTumTrajectory(Sequence() + "/groundtruth.txt"),
                               ReadTumTrajectory(run + "/trajectory.txt"), TrajectoryEvalOptions{})
         .ate.rmse;
+  }
+
+  // The stamp of the first frame at or after frame `index` that has a pose.
+  static int64_t FirstTrackedStampFrom(const std::string& run, int index) {
+    const int64_t t_ns = ReadSequenceFrames(Sequence())[index].t_rgb_ns;
+    for (const StampedPose& p : ReadTumTrajectory(run + "/trajectory.txt")) {
+      if (p.t_ns >= t_ns) return p.t_ns;
+    }
+    return -1;
   }
 
   static ImageRgb8 Uniform(uint8_t grey) {
@@ -118,6 +131,28 @@ TEST_F(SlamRobustnessTest, TexturelessFramesAreTrackedByDenseAlignment) {
   o.slam.tracking.dense_fallback = false;
   const RunSlamResult features_only = Run(seq, "features_only", o);
   EXPECT_LT(features_only.summary.tracked_frames, kFrames);
+}
+
+// After a gap longer than the bridge the camera is found by relocalisation,
+// which is taken only once tracking.relocalization_frames frames in a row
+// agree: with 3, the first two frames after the gap stay without a pose.
+TEST_F(SlamRobustnessTest, RelocalisationIsTakenOnlyWhenConsecutiveFramesAgree) {
+  const std::string seq = EditedCopy("seq", kGapStart, kLongBlackFrames,
+                                     [](const SequenceFrame& f) { WriteImage(f.rgb_path, Uniform(0)); });
+  const std::vector<SequenceFrame> frames_in = ReadSequenceFrames(Sequence());
+  const int back = kGapStart + kLongBlackFrames;  // the first frame with an image again
+  for (int frames : {1, 3}) {
+    SCOPED_TRACE("relocalization_frames " + std::to_string(frames));
+    RunSlamOptions o;
+    o.slam.tracking.dense_fallback = false;
+    o.slam.tracking.relocalization_frames = frames;
+    const std::string name = "run" + std::to_string(frames);
+    const RunSlamResult r = Run(seq, name, o);
+    EXPECT_EQ(r.summary.relocalizations, 1);
+    EXPECT_EQ(r.summary.segments, 1);
+    EXPECT_EQ(FirstTrackedStampFrom(Path(name), back), frames_in[back + frames - 1].t_rgb_ns);
+    EXPECT_LT(Ate(Path(name)), kMaxAteRelocalizedM);
+  }
 }
 
 TEST_F(SlamRobustnessTest, LostReasonSaysWhyNothingWasTracked) {

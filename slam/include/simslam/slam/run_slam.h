@@ -67,7 +67,8 @@ struct RunSlamResult {
 RunSlamResult RunSlam(const RunSlamOptions& options);
 
 // `slam` with the depth provider's noise in place of the built-in depth
-// sensor's, unless the user's SLAM config (`config_given`) states its own.
+// sensor's, and its loop drift limits where they are wider, unless the
+// user's SLAM config (`config_given`) states its own.
 // The slam runner and the closed loop both use it.
 SlamOptions WithProviderDepthNoise(SlamOptions slam, const DepthProvider& provider, bool config_given);
 

@@ -66,6 +66,12 @@ struct SlamSummary {
   int dense_frames = 0;  // of tracked_frames, those tracked by the dense fallback
   int segments = 0;
   int relocalizations = 0;
+  // Relocalisations refused: the pose implied moving faster than
+  // tracking.max_speed_mps, or the frame's depth did not agree with the
+  // found keyframe's (frames that matched but awaited the next frames'
+  // confirmation, tracking.relocalization_frames, are not counted).
+  int relocalizations_refused_motion = 0;
+  int relocalizations_refused_depth = 0;
   int loops_detected = 0;  // candidates that passed geometric verification
   int loops_accepted = 0;  // and fit the pose graph
   // Of loops_detected, those refused: the correction was more than the

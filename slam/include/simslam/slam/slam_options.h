@@ -49,6 +49,11 @@ struct TrackingOptions {
   // Relocalisation: frames with features that try to relocalise against the
   // keyframes before a new map segment is started.
   int relocalization_attempts = 5;
+  // A relocalisation (or the segment join it makes) is taken once this many
+  // frames in a row have found poses that follow each other at a plausible
+  // speed, each passing the motion check and agreeing with the found
+  // keyframe's depth: one match in a repeated place is not enough.
+  int relocalization_frames = 3;
   // A tracked pose that implies moving faster than this since the last
   // tracked frame is rejected (tracking is lost): hand-held cameras and
   // indoor robots stay well below 3 m/s and 360 deg/s.
