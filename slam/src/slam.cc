@@ -204,9 +204,7 @@ struct SlamSystem::Impl {
         // Too few feature inliers (a plain wall): dense alignment of the
         // depth and image against the last keyframe's keeps the map going.
         const Clock::time_point d0 = Clock::now();
-        tracked = o.depth_scale_correction && depth_scale != 1.0
-                      ? TrackDense(rgb, Scaled(depth, depth_scale), predicted, t_ns)
-                      : TrackDense(rgb, depth, predicted, t_ns);
+        tracked = TrackDense(rgb, AtMapScale(depth), predicted, t_ns);
         times.dense.push_back(Ms(d0, Clock::now()));
         dense_tracked = tracked.has_value();
         if (dense_tracked) ++dense_frames;
@@ -264,7 +262,8 @@ struct SlamSystem::Impl {
           const int previous = static_cast<int>(keyframes.size()) - 1;
           ++segment;
           RememberFrame(f, LastPose());
-          const int id = CreateKeyframe(t_ns, std::move(f), LastPose(), {}, rgb, depth, /*parent=*/-1);
+          const int id =
+              CreateKeyframe(t_ns, std::move(f), LastPose(), {}, rgb, AtMapScale(depth), /*parent=*/-1);
           join_gaps[id] = 1e-9 * static_cast<double>(t_ns - last.t_ns);
           joins.emplace_back(previous, id);
           lost_attempts = 0;
@@ -348,10 +347,9 @@ struct SlamSystem::Impl {
   bool DepthAgrees(int id, const ImageF32& depth, const SE3d& T_world_camera) const {
     const Keyframe& kf = *keyframes[id];
     const SE3d T_keyframe_camera = kf.T_world_camera.Inverse() * T_world_camera;
-    const DenseAlignment a = DepthAgreement(
-        camera, o.depth_scale_correction && depth_scale != 1.0 ? Scaled(depth, depth_scale) : depth, kf.depth,
-        kKeyframeDepthStride, T_keyframe_camera, o.tracking.min_depth, o.map.max_depth,
-        o.tracking.depth_sigma_m, o.tracking.depth_sigma_growth);
+    const DenseAlignment a = DepthAgreement(camera, AtMapScale(depth), kf.depth, kKeyframeDepthStride,
+                                            T_keyframe_camera, o.tracking.min_depth, o.map.max_depth,
+                                            o.tracking.depth_sigma_m, o.tracking.depth_sigma_growth);
     return a.compared < kMinDenseCompared || a.agreement >= kMinRelocalizationAgreement;
   }
 
@@ -421,8 +419,8 @@ struct SlamSystem::Impl {
     }
     RememberFrame(f, T_world_camera);
     if (need && (f.WithDepth() >= o.tracking.min_inliers || dense)) {
-      const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb,
-                                    depth_scale != 1.0 ? Scaled(depth, depth_scale) : depth, reference);
+      const int id =
+          CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb, AtMapScale(depth), reference);
       result->keyframe = true;
       Record(t_ns, id, SE3d(), result);
     } else {
@@ -469,9 +467,12 @@ struct SlamSystem::Impl {
     if (correction && std::abs(*correction - 1.0) >= kMaxUntrackedScaleChange) ScaleDepth(f, *correction);
   }
 
-  static ImageF32 Scaled(const ImageF32& depth, double scale) {
+  // The frame's depth at the map's scale (depth_scale_correction).
+  ImageF32 AtMapScale(const ImageF32& depth) const {
     ImageF32 out = depth;
-    for (float& z : out.data) z *= static_cast<float>(scale);
+    if (depth_scale != 1.0) {
+      for (float& z : out.data) z *= static_cast<float>(depth_scale);
+    }
     return out;
   }
 
@@ -522,6 +523,7 @@ struct SlamSystem::Impl {
     return std::make_pair(odometry->first, Matches{});
   }
 
+  // `depth` is at the map's scale (AtMapScale).
   int CreateKeyframe(int64_t t_ns, Features&& f, const SE3d& T_world_camera, const Matches& matches,
                      const ImageRgb8& rgb, const ImageF32& depth, int parent) {
     auto kf = std::make_unique<Keyframe>();
@@ -534,9 +536,7 @@ struct SlamSystem::Impl {
     kf->segment = parent >= 0 ? keyframes[parent]->segment : segment;
     if (parent >= 0) segment = kf->segment;
     kf->parent = parent;
-    kf->depth =
-        SampleDepth(o.depth_scale_correction && depth_scale != 1.0 ? Scaled(depth, depth_scale) : depth,
-                    kKeyframeDepthStride);
+    kf->depth = SampleDepth(depth, kKeyframeDepthStride);
     const Features& kf_features = kf->features;
     kf->point_of_keypoint.assign(kf_features.size(), -1);
     for (const auto& [kp, pid] : matches) {
