@@ -38,7 +38,7 @@ struct DepthProviderOptions {
 // How far a provider's depth can be trusted, in SlamOptions' form sigma(z) =
 // sigma_m + sigma_growth (z - 0.4)^2, for a SLAM that weighs depth residuals.
 struct DepthNoise {
-  double sigma_m = 0.0;  // sigma(z) = sigma_m + sigma_growth (z - 0.4 m)^2
+  double sigma_m = 0.0;
   double sigma_growth = 0.0;
   // How far odometry on this depth may drift, for the loop closer's drift
   // check (loop.max_drift_m + max_drift_ratio * path, max_drift_deg_per_m).
