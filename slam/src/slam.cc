@@ -204,7 +204,8 @@ struct SlamSystem::Impl {
         // Too few feature inliers (a plain wall): dense alignment of the
         // depth and image against the last keyframe's keeps the map going.
         const Clock::time_point d0 = Clock::now();
-        tracked = TrackDense(rgb, AtMapScale(depth), predicted, t_ns);
+        ImageF32 scaled;
+        tracked = TrackDense(rgb, AtMapScale(depth, &scaled), predicted, t_ns);
         times.dense.push_back(Ms(d0, Clock::now()));
         dense_tracked = tracked.has_value();
         if (dense_tracked) ++dense_frames;
@@ -262,8 +263,9 @@ struct SlamSystem::Impl {
           const int previous = static_cast<int>(keyframes.size()) - 1;
           ++segment;
           RememberFrame(f, LastPose());
-          const int id =
-              CreateKeyframe(t_ns, std::move(f), LastPose(), {}, rgb, AtMapScale(depth), /*parent=*/-1);
+          ImageF32 scaled;
+          const int id = CreateKeyframe(t_ns, std::move(f), LastPose(), {}, rgb, AtMapScale(depth, &scaled),
+                                        /*parent=*/-1);
           join_gaps[id] = 1e-9 * static_cast<double>(t_ns - last.t_ns);
           joins.emplace_back(previous, id);
           lost_attempts = 0;
@@ -347,9 +349,10 @@ struct SlamSystem::Impl {
   bool DepthAgrees(int id, const ImageF32& depth, const SE3d& T_world_camera) const {
     const Keyframe& kf = *keyframes[id];
     const SE3d T_keyframe_camera = kf.T_world_camera.Inverse() * T_world_camera;
-    const DenseAlignment a = DepthAgreement(camera, AtMapScale(depth), kf.depth, kKeyframeDepthStride,
-                                            T_keyframe_camera, o.tracking.min_depth, o.map.max_depth,
-                                            o.tracking.depth_sigma_m, o.tracking.depth_sigma_growth);
+    ImageF32 scaled;
+    const DenseAlignment a = DepthAgreement(
+        camera, AtMapScale(depth, &scaled), kf.depth, kKeyframeDepthStride, T_keyframe_camera,
+        o.tracking.min_depth, o.map.max_depth, o.tracking.depth_sigma_m, o.tracking.depth_sigma_growth);
     return a.compared < kMinDenseCompared || a.agreement >= kMinRelocalizationAgreement;
   }
 
@@ -419,8 +422,9 @@ struct SlamSystem::Impl {
     }
     RememberFrame(f, T_world_camera);
     if (need && (f.WithDepth() >= o.tracking.min_inliers || dense)) {
-      const int id =
-          CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb, AtMapScale(depth), reference);
+      ImageF32 scaled;
+      const int id = CreateKeyframe(t_ns, std::move(f), T_world_camera, matches, rgb,
+                                    AtMapScale(depth, &scaled), reference);
       result->keyframe = true;
       Record(t_ns, id, SE3d(), result);
     } else {
@@ -467,13 +471,13 @@ struct SlamSystem::Impl {
     if (correction && std::abs(*correction - 1.0) >= kMaxUntrackedScaleChange) ScaleDepth(f, *correction);
   }
 
-  // The frame's depth at the map's scale (depth_scale_correction).
-  ImageF32 AtMapScale(const ImageF32& depth) const {
-    ImageF32 out = depth;
-    if (depth_scale != 1.0) {
-      for (float& z : out.data) z *= static_cast<float>(depth_scale);
-    }
-    return out;
+  // The frame's depth at the map's scale (depth_scale_correction): `depth`
+  // itself while the scale is 1, else a scaled copy in `*scaled`.
+  const ImageF32& AtMapScale(const ImageF32& depth, ImageF32* scaled) const {
+    if (depth_scale == 1.0) return depth;
+    *scaled = depth;
+    for (float& z : scaled->data) z *= static_cast<float>(depth_scale);
+    return *scaled;
   }
 
   // The keypoints with depth of the last tracked frame, as landmarks for
