@@ -23,12 +23,11 @@ void PrintSession(const std::string& out_dir, const RunSlamResult& r) {
   std::printf(
       "%s: %d frames, %d tracked (%.1f %%), %d skipped, %zu keyframes, %d segment(s), "
       "%d relocalisation(s) (refused: %d motion, %d depth), loops %d accepted of %d verified (refused: %d "
-      "drift, %d residual), %d map "
-      "points\n",
+      "drift, %d depth, %d residual), %d map points\n",
       out_dir.c_str(), s.frames, s.tracked_frames, s.frames ? 100.0 * s.tracked_frames / s.frames : 0.0,
       r.skipped_frames, s.keyframes.size(), s.segments, s.relocalizations, s.relocalizations_refused_motion,
       s.relocalizations_refused_depth, s.loops_accepted, s.loops_detected, s.loops_refused_drift,
-      s.loops_refused_residual, s.map_points);
+      s.loops_refused_depth, s.loops_refused_residual, s.map_points);
   if (!s.lost_reason.empty())
     std::printf("%s: %d of %d frames not tracked: %s\n", out_dir.c_str(), s.frames - s.tracked_frames,
                 s.frames, s.lost_reason.c_str());

@@ -31,10 +31,6 @@ cv::Mat Grey(const ImageRgb8& rgb) {
   return grey;
 }
 
-cv::Mat Depth(const ImageF32& depth) {
-  return cv::Mat(depth.height, depth.width, CV_32FC1, const_cast<float*>(depth.data.data())).clone();
-}
-
 }  // namespace
 
 DenseOdometry::DenseOdometry(const CameraModel& camera, double min_depth, double max_depth)
@@ -48,7 +44,7 @@ DenseOdometry::DenseOdometry(const CameraModel& camera, double min_depth, double
 DenseOdometry::~DenseOdometry() = default;
 
 void DenseOdometry::SetKeyframe(int keyframe_id, const ImageRgb8& rgb, const ImageF32& depth_z_m) {
-  keyframe_depth_ = Depth(depth_z_m);
+  keyframe_depth_ = DepthView(depth_z_m).clone();
   keyframe_ = cv::rgbd::OdometryFrame::create(Grey(rgb), keyframe_depth_);
   odometry_->prepareFrameCache(keyframe_, cv::rgbd::OdometryFrame::CACHE_DST);
   keyframe_id_ = keyframe_id;
@@ -57,7 +53,8 @@ void DenseOdometry::SetKeyframe(int keyframe_id, const ImageRgb8& rgb, const Ima
 std::optional<DenseAlignment> DenseOdometry::Align(const ImageRgb8& rgb, const ImageF32& depth_z_m,
                                                    const SE3d& T_keyframe_camera_guess) {
   if (!keyframe_) return std::nullopt;
-  cv::Ptr<cv::rgbd::OdometryFrame> frame = cv::rgbd::OdometryFrame::create(Grey(rgb), Depth(depth_z_m));
+  cv::Ptr<cv::rgbd::OdometryFrame> frame =
+      cv::rgbd::OdometryFrame::create(Grey(rgb), DepthView(depth_z_m).clone());
   cv::Mat init;
   cv::eigen2cv(Eigen::Matrix4d(T_keyframe_camera_guess.Matrix()), init);
   cv::Mat Rt;
@@ -73,7 +70,12 @@ std::optional<DenseAlignment> DenseOdometry::Align(const ImageRgb8& rgb, const I
 
 DenseAlignment DenseOdometry::Agreement(const ImageF32& depth_z_m, const SE3d& T_keyframe_camera) const {
   if (keyframe_depth_.empty()) return {T_keyframe_camera, 0.0, 0};
-  return DepthAgreement(camera_, depth_z_m, keyframe_depth_, 1, T_keyframe_camera, min_depth_, max_depth_);
+  return DepthAgreement(camera_, DepthView(depth_z_m), 1, keyframe_depth_, 1, T_keyframe_camera, min_depth_,
+                        max_depth_);
+}
+
+cv::Mat DepthView(const ImageF32& depth_z_m) {
+  return cv::Mat(depth_z_m.height, depth_z_m.width, CV_32FC1, const_cast<float*>(depth_z_m.data.data()));
 }
 
 cv::Mat SampleDepth(const ImageF32& depth_z_m, int stride) {
@@ -88,17 +90,19 @@ cv::Mat SampleDepth(const ImageF32& depth_z_m, int stride) {
   return sampled;
 }
 
-DenseAlignment DepthAgreement(const CameraModel& camera, const ImageF32& depth_z_m,
+DenseAlignment DepthAgreement(const CameraModel& camera, const cv::Mat& depth_z_m, int stride,
                               const cv::Mat& keyframe_depth, int keyframe_stride,
                               const SE3d& T_keyframe_camera, double min_depth, double max_depth,
                               double sigma_m, double sigma_growth) {
   DenseAlignment a;
   a.T_keyframe_camera = T_keyframe_camera;
   int agree = 0;
-  for (int v = 0; v < depth_z_m.height; v += kAgreementStride) {
-    for (int u = 0; u < depth_z_m.width; u += kAgreementStride) {
-      const float z = depth_z_m.data[static_cast<size_t>(v) * depth_z_m.width + u];
+  const int step = std::max(1, kAgreementStride / stride);
+  for (int row = 0; row < depth_z_m.rows; row += step) {
+    for (int col = 0; col < depth_z_m.cols; col += step) {
+      const float z = depth_z_m.at<float>(row, col);
       if (!(z >= min_depth && z <= max_depth)) continue;
+      const double u = col * stride, v = row * stride;
       const Eigen::Vector3d p_camera((u - camera.cx) / camera.fx * z, (v - camera.cy) / camera.fy * z, z);
       const Eigen::Vector3d p_keyframe = T_keyframe_camera * p_camera;
       if (p_keyframe.z() < min_depth) continue;

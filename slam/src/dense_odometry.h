@@ -26,14 +26,17 @@ struct DenseAlignment {
 // Every `stride`-th pixel of a depth image in each direction (CV_32F), what
 // a keyframe keeps for the depth check of a relocalisation.
 cv::Mat SampleDepth(const ImageF32& depth_z_m, int stride);
+// A CV_32F view of a depth image, no copy: valid while the image is.
+cv::Mat DepthView(const ImageF32& depth_z_m);
 
 // The depth agreement of a frame with a keyframe under a pose: of the
-// frame's pixels with depth in [min, max] (sampled every 4th) that land on
-// the keyframe's depth (sampled every `keyframe_stride`-th pixel), the
-// fraction whose depth there is within 3 % + 1 cm of the keyframe's, or
-// within 3 standard deviations of the depth noise sigma(z) = sigma_m +
-// sigma_growth (z - 0.4)^2 where that is wider (a network's depth).
-DenseAlignment DepthAgreement(const CameraModel& camera, const ImageF32& depth_z_m,
+// frame's pixels with depth in [min, max] (every 4th in each direction, of
+// its depth sampled every `stride`-th) that land on the keyframe's depth
+// (sampled every `keyframe_stride`-th pixel), the fraction whose depth there
+// is within 3 % + 1 cm of the keyframe's, or within 3 standard deviations of
+// the depth noise sigma(z) = sigma_m + sigma_growth (z - 0.4)^2 where that is
+// wider (a network's depth).
+DenseAlignment DepthAgreement(const CameraModel& camera, const cv::Mat& depth_z_m, int stride,
                               const cv::Mat& keyframe_depth, int keyframe_stride,
                               const SE3d& T_keyframe_camera, double min_depth, double max_depth,
                               double sigma_m = 0.0, double sigma_growth = 0.0);

@@ -379,7 +379,9 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   run["relocalizations"] = s.relocalizations;
   run["loops_detected"] = s.loops_detected;
   run["loops_accepted"] = s.loops_accepted;
-  run["loops_refused"] = {{"drift", s.loops_refused_drift}, {"residual", s.loops_refused_residual}};
+  run["loops_refused"] = {{"drift", s.loops_refused_drift},
+                          {"depth", s.loops_refused_depth},
+                          {"residual", s.loops_refused_residual}};
   run["relocalizations_refused"] = {{"motion", s.relocalizations_refused_motion},
                                     {"depth", s.relocalizations_refused_depth}};
   run["map_points"] = map.positions.size();

@@ -56,13 +56,13 @@ constexpr int kRelocalizationCandidates = 5;
 // Relocalisation has no motion prior to check against, so it asks for more
 // support than tracking (ORB-SLAM's threshold).
 constexpr int kMinRelocalizationInliers = 50;
-// A relocalisation must also agree with the found keyframe's depth (kept at
-// every 4th pixel): this fraction of the frame's depth that lands on it,
-// where at least kMinDenseCompared pixels do (a frame without depth is
-// judged by its features alone). Looser than the dense fallback's 80 %: a
-// relocalised view is farther from its keyframe, so more of it is occluded.
+// A relocalisation or a loop must also agree with the found keyframe's depth
+// (kept at every 4th pixel): this fraction of the frame's depth that lands
+// on it, where at least kMinDenseCompared pixels do (a frame without depth
+// is judged by its features alone). Looser than the dense fallback's 80 %:
+// a re-joined view is farther from its keyframe, so more of it is occluded.
 constexpr int kKeyframeDepthStride = 4;
-constexpr double kMinRelocalizationAgreement = 0.6;
+constexpr double kMinRejoinAgreement = 0.6;
 // Information of the weak edge that joins a new segment to the previous one:
 // it keeps the graph connected without pulling the segment anywhere.
 constexpr double kSegmentJoinInformation = 1e-6;
@@ -236,7 +236,9 @@ struct SlamSystem::Impl {
             relocalized.reset();
             ++relocalizations_refused_motion;
           }
-          if (relocalized && !DepthAgrees(found->first, depth, relocalized->first)) {
+          ImageF32 scaled;
+          if (relocalized &&
+              !DepthAgrees(found->first, DepthView(AtMapScale(depth, &scaled)), 1, relocalized->first)) {
             relocalized.reset();
             ++relocalizations_refused_depth;
           }
@@ -344,16 +346,14 @@ struct SlamSystem::Impl {
            RotationAngle(step.rotation()) <= o.tracking.max_angular_speed_dps * kRadPerDeg * dt;
   }
 
-  // Whether the frame's depth, at T_world_camera, agrees with keyframe
-  // `id`'s (within the depth noise; depth_scale_correction's scale applied).
-  bool DepthAgrees(int id, const ImageF32& depth, const SE3d& T_world_camera) const {
+  // Whether a depth image at map scale (sampled every `stride`-th pixel), at
+  // T_world_camera, agrees with keyframe `id`'s within the depth noise.
+  bool DepthAgrees(int id, const cv::Mat& depth, int stride, const SE3d& T_world_camera) const {
     const Keyframe& kf = *keyframes[id];
-    const SE3d T_keyframe_camera = kf.T_world_camera.Inverse() * T_world_camera;
-    ImageF32 scaled;
     const DenseAlignment a = DepthAgreement(
-        camera, AtMapScale(depth, &scaled), kf.depth, kKeyframeDepthStride, T_keyframe_camera,
+        camera, depth, stride, kf.depth, kKeyframeDepthStride, kf.T_world_camera.Inverse() * T_world_camera,
         o.tracking.min_depth, o.map.max_depth, o.tracking.depth_sigma_m, o.tracking.depth_sigma_growth);
-    return a.compared < kMinDenseCompared || a.agreement >= kMinRelocalizationAgreement;
+    return a.compared < kMinDenseCompared || a.agreement >= kMinRejoinAgreement;
   }
 
   // Whether this relocalised pose makes relocalization_frames frames in a
@@ -1025,6 +1025,12 @@ struct SlamSystem::Impl {
       ++loops_refused_drift;
       return false;
     }
+    // Two look-alike places with other geometry (a room's twin with its
+    // furniture moved) pass appearance, PnP and, between segments, motion.
+    if (!DepthAgrees(candidate, kf->depth, kKeyframeDepthStride, T_world_loop)) {
+      ++loops_refused_depth;
+      return false;
+    }
 
     std::map<int, SE3d> T_world_node;
     std::vector<PoseGraphEdge> edges;
@@ -1185,6 +1191,7 @@ struct SlamSystem::Impl {
     s.loops_accepted = loops_accepted;
     s.loops_refused_drift = loops_refused_drift;
     s.loops_refused_residual = loops_refused_residual;
+    s.loops_refused_depth = loops_refused_depth;
     s.relocalizations_refused_motion = relocalizations_refused_motion;
     s.relocalizations_refused_depth = relocalizations_refused_depth;
     s.map_points = static_cast<int>(
@@ -1258,7 +1265,8 @@ struct SlamSystem::Impl {
   std::vector<PoseGraphEdge> loops;
   std::vector<std::pair<int, int>> joins;  // (last keyframe of a segment, first of the next)
   std::map<int, double> join_gaps;         // first keyframe of a segment -> s since the last tracked frame
-  int loops_detected = 0, loops_accepted = 0, loops_refused_drift = 0, loops_refused_residual = 0;
+  int loops_detected = 0, loops_accepted = 0, loops_refused_drift = 0, loops_refused_residual = 0,
+      loops_refused_depth = 0;
 
   // Tracking state (tracking thread; read under `mutex` by relocalisation).
   TrackingState state = TrackingState::kNotInitialized;

@@ -37,11 +37,15 @@ ImageF32 Wall(float z_top, float z_bottom = -1.0f, int split = kHeight) {
   return depth;
 }
 
+// The agreement of a full-resolution frame with a keyframe sampled every
+// `stride`-th pixel (frame_stride > 1: the frame sampled too, as a loop
+// closure's keyframe is).
 double Agreement(const ImageF32& frame, const ImageF32& keyframe, const SE3d& T_keyframe_camera,
-                 int stride = 4, double sigma_m = 0.0, double sigma_growth = 0.0, int* compared = nullptr) {
+                 int stride = 4, double sigma_m = 0.0, double sigma_growth = 0.0, int* compared = nullptr,
+                 int frame_stride = 1) {
   const slam_internal::DenseAlignment a =
-      DepthAgreement(Camera(), frame, SampleDepth(keyframe, stride), stride, T_keyframe_camera, kMinDepth,
-                     kMaxDepth, sigma_m, sigma_growth);
+      DepthAgreement(Camera(), SampleDepth(frame, frame_stride), frame_stride, SampleDepth(keyframe, stride),
+                     stride, T_keyframe_camera, kMinDepth, kMaxDepth, sigma_m, sigma_growth);
   if (compared) *compared = a.compared;
   return a.agreement;
 }
@@ -85,6 +89,11 @@ TEST(DepthAgreementTest, ASubsampledKeyframeDepthGivesTheFullOnesAnswer) {
   EXPECT_NEAR(full, (kHeight - 100.0) / kHeight, 0.02);  // the rows below 100 agree
   EXPECT_NEAR(sampled, full, 0.02);
   EXPECT_NEAR(compared_sampled, compared_full, 0.02 * compared_full);
+  // Both sampled (a loop closure's two keyframes): the same pixels, the same answer.
+  int compared_both = 0;
+  const double both = Agreement(frame, keyframe, T_keyframe_camera, 4, 0.0, 0.0, &compared_both, 4);
+  EXPECT_DOUBLE_EQ(both, sampled);
+  EXPECT_EQ(compared_both, compared_sampled);
 }
 
 TEST(DepthAgreementTest, NothingToCompareWithoutDepth) {

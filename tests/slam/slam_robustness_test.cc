@@ -37,6 +37,13 @@ constexpr int kLongBlackFrames = 45;      // 1.5 s, longer than max_bridge_s: re
 // Frames bridged for max_bridge_s before the camera is found keep the motion
 // model's prediction, which drifts: the run's ATE allowance.
 constexpr double kMaxAteRelocalizedM = 0.03;
+// The twin-room test: tracking is lost at kTwinGapStart, the frames after
+// the gap show the map from frame kTwinReplayFrom on again (1.1 m away),
+// the other-geometry twin with its depth this much longer.
+constexpr int kTwinGapStart = 150;
+constexpr int kTwinReplayFrom = 80;
+constexpr double kTwinDepthScale = 1.3;
+constexpr double kTourTopSpeedMps = 0.55;  // HandheldLoopConfig's max_speed 0.5 m/s and its wobble
 // Reprojection of a keyframe's camera-frame point onto its own keypoint:
 // at most this many pixels (times the pyramid scale) for this fraction.
 constexpr double kMaxKeyframeReprojectionPx = 3.0;
@@ -153,6 +160,65 @@ TEST_F(SlamRobustnessTest, RelocalisationIsTakenOnlyWhenConsecutiveFramesAgree) 
     EXPECT_EQ(FirstTrackedStampFrom(Path(name), back), frames_in[back + frames - 1].t_rgb_ns);
     EXPECT_LT(Ate(Path(name)), kMaxAteRelocalizedM);
   }
+}
+
+// A repeated place (issue 15). The loop is mapped up to frame kTwinGapStart,
+// then kLongBlackFrames black frames lose tracking, then the frames show
+// again a stretch of the map seen kTwinReplayDistanceM from where the camera
+// was lost:
+// - as it was: a revisit, the camera is relocalised into the one map;
+// - with its depth 30 % longer: a twin room with the same look and other
+//   geometry, refused (PnP's depth residuals reject its matches);
+// - as it was, but with a speed limit the camera could not have got there
+//   under: a twin room with the same look and geometry, refused.
+// Neither twin is relocalised into the map; each starts a second segment
+// that stays apart (no loop between the segments is verified in these 45
+// frames: the join checks are not reached here).
+TEST_F(SlamRobustnessTest, ATwinRoomIsNeitherRelocalisedIntoNorJoined) {
+  const int back = kTwinGapStart + kLongBlackFrames;
+  const auto replay = [&](const std::string& name, double depth_scale, double max_speed_mps) {
+    const std::string seq = EditedCopy(name, kTwinGapStart, kLongBlackFrames,
+                                       [](const SequenceFrame& f) { WriteImage(f.rgb_path, Uniform(0)); });
+    const std::vector<SequenceFrame> from = ReadSequenceFrames(Sequence()), to = ReadSequenceFrames(seq);
+    for (int i = back; i < kFrames; ++i) {
+      const int shown = i - back + kTwinReplayFrom;
+      fs::copy_file(from[shown].rgb_path, to[i].rgb_path, fs::copy_options::overwrite_existing);
+      ImageU16 depth = ReadImageU16(from[shown].depth_path);
+      for (uint16_t& d : depth.data)
+        d = static_cast<uint16_t>(std::min(65535.0, std::round(d * depth_scale)));
+      WriteImage(to[i].depth_path, depth);
+    }
+    RunSlamOptions o;
+    o.slam.tracking.dense_fallback = false;
+    o.slam.tracking.max_speed_mps = max_speed_mps;
+    o.slam.deterministic = true;
+    return Run(seq, name + "_run", o).summary;
+  };
+  // The speed limit of the same-geometry twin: below the replayed place's
+  // distance over the gap, above the tour's top speed.
+  const std::vector<StampedPose> gt = ReadTumTrajectory(Sequence() + "/groundtruth.txt");
+  const double distance_m =
+      (gt[kTwinReplayFrom].T_world_camera.translation() - gt[kTwinGapStart - 1].T_world_camera.translation())
+          .norm();
+  const double gap_s = 1e-9 * static_cast<double>(gt[back].t_ns - gt[kTwinGapStart - 1].t_ns);
+  const double unreachable_speed = 0.8 * distance_m / gap_s;
+  ASSERT_GT(unreachable_speed, kTourTopSpeedMps) << "the replayed place is too close to test the speed limit";
+
+  const SlamSummary revisit = replay("revisit", 1.0, SlamOptions().tracking.max_speed_mps);
+  EXPECT_EQ(revisit.relocalizations, 1);
+  EXPECT_EQ(revisit.segments, 1);
+
+  const SlamSummary other_geometry =
+      replay("other_geometry", kTwinDepthScale, SlamOptions().tracking.max_speed_mps);
+  EXPECT_EQ(other_geometry.relocalizations, 0);
+  EXPECT_EQ(other_geometry.segments, 2);
+
+  const SlamSummary out_of_reach = replay("out_of_reach", 1.0, unreachable_speed);
+  EXPECT_EQ(out_of_reach.relocalizations, 0);
+  EXPECT_GE(out_of_reach.relocalizations_refused_motion, 1)
+      << "no relocalisation was tried: the test tests nothing";
+  EXPECT_EQ(out_of_reach.segments, 2) << "the twin room's segment was joined to the map";
+  EXPECT_EQ(out_of_reach.loops_accepted, 0);
 }
 
 TEST_F(SlamRobustnessTest, LostReasonSaysWhyNothingWasTracked) {

@@ -92,9 +92,11 @@ TEST_F(SlamSequenceTest, LoopIsClosedAndLowersTheDriftWhereItCloses) {
   const RunSlamResult open = Run(seq, "open", odometry);
   EXPECT_GE(closed.summary.loops_accepted, 1);
   // Every verified loop is accepted or refused for a stated reason.
-  EXPECT_EQ(closed.summary.loops_detected, closed.summary.loops_accepted +
-                                               closed.summary.loops_refused_drift +
-                                               closed.summary.loops_refused_residual);
+  EXPECT_EQ(closed.summary.loops_detected,
+            closed.summary.loops_accepted + closed.summary.loops_refused_drift +
+                closed.summary.loops_refused_depth + closed.summary.loops_refused_residual);
+  // Every loop of one tour is where its keyframe's depth says it is.
+  EXPECT_EQ(closed.summary.loops_refused_depth, 0);
   ASSERT_EQ(closed.summary.tracked_frames, open.summary.tracked_frames);
   const std::vector<StampedPose> gt = ReadTumTrajectory(seq + "/groundtruth.txt");
   // The translation error of the last pose relative to the first.

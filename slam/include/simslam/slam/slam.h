@@ -76,8 +76,11 @@ struct SlamSummary {
   int loops_accepted = 0;  // and fit the pose graph
   // Of loops_detected, those refused: the correction was more than the
   // odometry can have drifted (or a join between segments was not where
-  // the camera could have been), or the pose graph could not fit them.
+  // the camera could have been), the keyframe's depth did not agree with
+  // the candidate's under the loop's pose, or the pose graph could not fit
+  // them.
   int loops_refused_drift = 0;
+  int loops_refused_depth = 0;
   int loops_refused_residual = 0;
   int map_points = 0;
   // Empty when at least half the frames were tracked; else why the frames
