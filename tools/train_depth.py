@@ -60,17 +60,15 @@ def parse_range(text):
 
 def sequence_config(seed, width, height):
     """The generate config of one seed: scene type, furniture, textures,
-    camera height, motion and field of view all vary with the seed, so a
-    range of seeds covers apartments and offices, plain and rich textures,
-    level robot cameras (0.5, 0.8 m: the demo's and the explorer's) and
-    hand-held ones (1.1-1.6 m), both shipped fields of view."""
+    camera height and field of view all vary with the seed, so a range of
+    seeds covers apartments and offices, plain and rich textures, robot and
+    hand-held heights, both shipped fields of view."""
     layout = "office" if seed % 3 == 2 else "apartment"
     rooms = 6 if layout == "office" else 3 + seed % 3
     area = 100 if layout == "office" else 35 + 10 * (seed % 3)
     texture = ["mixed", "rich", "plain", "mixed"][seed % 4]
     density = 0.3 + 0.1 * (seed % 6)
-    height_m = [1.4, 0.5, 1.1, 1.6, 0.8][(seed // 2) % 5]
-    motion = "{model: robot, wobble_amplitude: 0.5}" if height_m < 1.0 else "{model: handheld}"
+    height_m = [1.4, 0.5, 1.1, 1.6][(seed // 2) % 4]
     # hfov 90 (the 320x240 camera) or about 63 degrees (fx = 0.82 w, the
     # demo's and close to TUM fr1's 640x480).
     camera = "hfov_deg: 90" if seed % 2 == 0 else f"fx: {0.8203 * width:.2f}"
@@ -80,7 +78,7 @@ def sequence_config(seed, width, height):
         f"furniture_density: {density:.1f}, texture_set: {texture}, seed: {seed}}}\n"
         # 2 Hz: frames 20+ cm apart, so a few dozen per seed are not near copies.
         f"trajectory: {{type: tour, rate_hz: 2, max_speed: 0.5, camera_height: {height_m}, "
-        f"motion: {motion}, tour: {{max_rooms: 3}}}}\n"
+        f"motion: {{model: handheld}}, tour: {{max_rooms: 3}}}}\n"
         f"camera: {{width: {width}, height: {height}, {camera}}}\n"
         f"renderer: {{preset: fast}}\n"
         f"{noise}"

@@ -17,7 +17,7 @@ min_delta1_320=0.75
 min_delta1_640=0.70
 min_tracked=0.95
 
-# Held-out seeds (never trained on: tools/train_depth.py trains on 1000-1047).
+# Held-out seeds (never trained on: tools/train_depth.py trains on 1000-1143).
 held_out() {  # held_out NAME CAMERA: 8 frames 0.5 s apart
   cat >"$tmp/$1.yaml" <<YAML
 scene: {type: procedural, layout: apartment, num_rooms: 3, total_area: 40, furniture_density: 0.5, texture_set: mixed, seed: 5302}
