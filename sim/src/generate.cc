@@ -316,20 +316,25 @@ void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector
   FramePool frames;
   size_t next = 0;
   const int tokens = kTokensPerThread * std::max(1, tbb::this_task_arena::max_concurrency());
-  using JobPtr = std::shared_ptr<FrameJob>;
+  // The jobs are owned here, not by the tokens: when a stage throws (a full
+  // disk), TBB cancels the pipeline without destroying the tokens in
+  // flight, so a shared_ptr token leaked its job.
+  std::vector<std::unique_ptr<FrameJob>> jobs(pending.size());
+  size_t finished = 0;
   tbb::parallel_pipeline(
       static_cast<size_t>(tokens),
-      tbb::make_filter<void, JobPtr>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> JobPtr {
+      tbb::make_filter<void,
+                       FrameJob*>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> FrameJob* {
         const bool stop = run.options.stop_after_frames > 0 && run.committed >= run.options.stop_after_frames;
         if (stop) run.stopped = true;
         if (stop || next >= pending.size()) {
           fc.stop();
           return nullptr;
         }
-        auto job = std::make_shared<FrameJob>();
-        job->index = pending[next++];
-        return job;
-      }) & tbb::make_filter<JobPtr, JobPtr>(tbb::filter_mode::serial_in_order, [&](JobPtr job) {
+        jobs[next] = std::make_unique<FrameJob>();
+        jobs[next]->index = pending[next];
+        return jobs[next++].get();
+      }) & tbb::make_filter<FrameJob*, FrameJob*>(tbb::filter_mode::serial_in_order, [&](FrameJob* job) {
         const Clock::time_point start = Clock::now();
         job->frame = frames.Take();
         RenderThroughShutter(run, renderer, seq, job->index, &job->frame);
@@ -341,7 +346,7 @@ void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector
           Timers::Add(&run.timers.sensor_ns, sensor_start);
         }
         return job;
-      }) & tbb::make_filter<JobPtr, JobPtr>(tbb::filter_mode::parallel, [&](JobPtr job) {
+      }) & tbb::make_filter<FrameJob*, FrameJob*>(tbb::filter_mode::parallel, [&](FrameJob* job) {
         const Clock::time_point start = Clock::now();
         ApplyStatelessSensors(run, seq, *job);
         Timers::Add(&run.timers.sensor_ns, start);
@@ -349,9 +354,10 @@ void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector
         WriteFrame(run, seq, *job);
         WriteFrameMarker(seq.dir, job->index, job->files);
         Timers::Add(&run.timers.write_ns, write_start);
-        frames.Give(std::move(job->frame));  // back to the renderer before the serial stage
+        // Back to the renderer before the serial stage.
+        frames.Give(std::move(job->frame));
         return job;
-      }) & tbb::make_filter<JobPtr, void>(tbb::filter_mode::serial_in_order, [&](JobPtr job) {
+      }) & tbb::make_filter<FrameJob*, void>(tbb::filter_mode::serial_in_order, [&](FrameJob* job) {
         const auto index = static_cast<size_t>(job->index);
         seq.cloud.Insert(job->voxels);
         seq.in_cloud[index] = 1;
@@ -359,6 +365,8 @@ void RenderFrames(Run& run, Renderer& renderer, Sequence& seq, const std::vector
         ++run.committed;
         ++run.summary.frames_rendered;
         progress.Advance();
+        // serial_in_order: jobs arrive here in the order the first stage made them.
+        jobs[finished++].reset();
       }));
 }
 
@@ -370,16 +378,18 @@ void CompleteCloud(Run& run, Sequence& seq) {
   }
   size_t next = 0;
   const int tokens = kTokensPerThread * std::max(1, tbb::this_task_arena::max_concurrency());
-  using VoxelsPtr = std::shared_ptr<FrameVoxels>;
+  // Owned here, the tokens are slots (see RenderFrames).
+  std::vector<std::unique_ptr<FrameVoxels>> voxels(missing.size());
   tbb::parallel_pipeline(
       static_cast<size_t>(tokens),
-      tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) {
+      tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> size_t {
         if (next >= missing.size()) {
           fc.stop();
           return 0;
         }
-        return missing[next++];
-      }) & tbb::make_filter<int, VoxelsPtr>(tbb::filter_mode::parallel, [&](int index) {
+        return next++;
+      }) & tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel, [&](size_t slot) {
+        const int index = missing[slot];
         const std::string& stamp = seq.stamps[static_cast<size_t>(index)];
         const ImageRgb8 rgb = ReadImageRgb8(Join(seq.dir, "rgb/" + stamp + ".png"));
         const ImageF32 range =
@@ -390,11 +400,13 @@ void CompleteCloud(Run& run, Sequence& seq) {
             range.height != run.rays.height) {
           throw InputError(seq.dir + ": frame " + stamp + ": image size differs from the camera");
         }
-        return std::make_shared<FrameVoxels>(VoxelizeFrame(static_cast<uint32_t>(index), range, rgb, run.rays,
-                                                           seq.T_world_camera[static_cast<size_t>(index)],
-                                                           run.config.output.gt_cloud_voxel));
-      }) & tbb::make_filter<VoxelsPtr, void>(tbb::filter_mode::serial_in_order, [&](VoxelsPtr voxels) {
-        seq.cloud.Insert(*voxels);
+        voxels[slot] = std::make_unique<FrameVoxels>(
+            VoxelizeFrame(static_cast<uint32_t>(index), range, rgb, run.rays,
+                          seq.T_world_camera[static_cast<size_t>(index)], run.config.output.gt_cloud_voxel));
+        return slot;
+      }) & tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [&](size_t slot) {
+        seq.cloud.Insert(*voxels[slot]);
+        voxels[slot].reset();
       }));
   std::fill(seq.in_cloud.begin(), seq.in_cloud.end(), 1);
 }
