@@ -53,17 +53,19 @@ sanitize:
 
 # The subset of `make sanitize` sized for CI (docs/sanitize.md): only these
 # test binaries are built and run: the modules' (the readers, Embree ray
-# casting, the suite's backends) and the OSMesa renderer's (Debug+ASan
-# renders the rest of renderer/ too slowly for CI: minutes per test).
+# casting, the suite's backends), the OSMesa renderer's (Debug+ASan renders
+# the rest of renderer/ too slowly for CI: minutes per test) and generate's
+# pipeline with its failure paths (where the whole run found a leak).
 SANITIZE_CI_MODULES ?= core raycast suite
 SANITIZE_CI_TARGETS = $(foreach m,$(SANITIZE_CI_MODULES),$(patsubst tests/$(m)/%_test.cc,test_$(m)_%,$(wildcard tests/$(m)/*_test.cc))) \
-	$(patsubst tests/renderer/%_test.cc,test_renderer_%,$(wildcard tests/renderer/osmesa_*_test.cc))
+	$(patsubst tests/renderer/%_test.cc,test_renderer_%,$(wildcard tests/renderer/osmesa_*_test.cc)) test_sim_generate
 .PHONY: sanitize-ci test-slurm
 sanitize-ci: deps
 	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSIMSLAM_SANITIZE=ON -DSIMSLAM_BUILD_BENCH=OFF $(CMAKE_FLAGS) >/dev/null
 	@cmake --build build-asan -j$(JOBS) --target $(SANITIZE_CI_TARGETS)
 	@cd build-asan && ctest --output-on-failure -j$(JOBS) -L '^($(subst $() ,|,$(strip $(SANITIZE_CI_MODULES))))$$'
 	@cd build-asan && ctest --output-on-failure -j$(JOBS) -R '^Osmesa'
+	@cd build-asan && ctest --output-on-failure -j$(JOBS) -R '^Generate(Calibration|Geometry)?Test\.'
 
 # The one-node Slurm proof (docs/slurm.md): a local slurmctld + slurmd, a
 # sharded generate and a suite through it; cleans up after itself.
