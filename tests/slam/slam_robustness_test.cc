@@ -164,8 +164,8 @@ TEST_F(SlamRobustnessTest, RelocalisationIsTakenOnlyWhenConsecutiveFramesAgree) 
 
 // A repeated place (issue 15). The loop is mapped up to frame kTwinGapStart,
 // then kLongBlackFrames black frames lose tracking, then the frames show
-// again a stretch of the map seen kTwinReplayDistanceM from where the camera
-// was lost:
+// again the stretch of the map from frame kTwinReplayFrom, about 1.1 m from
+// where the camera was lost:
 // - as it was: a revisit, the camera is relocalised into the one map;
 // - with its depth 30 % longer: a twin room with the same look and other
 //   geometry, refused (PnP's depth residuals reject its matches);
