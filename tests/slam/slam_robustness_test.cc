@@ -94,6 +94,12 @@ class SlamRobustnessTest : public test::TempDirTest {
     return image;
   }
   static void WriteZeroDepth(const SequenceFrame& f) { WriteImage(f.depth_path, ImageU16(320, 240, 1, 0)); }
+  // The depth PNG at `from` times `scale` (saturated), written to `to` (may be `from`).
+  static void WriteScaledDepth(const std::string& from, double scale, const std::string& to) {
+    ImageU16 depth = ReadImageU16(from);
+    for (uint16_t& d : depth.data) d = static_cast<uint16_t>(std::min(65535.0, std::round(d * scale)));
+    WriteImage(to, depth);
+  }
 };
 
 // Regression for issue 15's demo pair with the Kinect model: a close wall
@@ -183,10 +189,7 @@ TEST_F(SlamRobustnessTest, ATwinRoomIsNeitherRelocalisedIntoNorJoined) {
     for (int i = back; i < kFrames; ++i) {
       const int shown = i - back + kTwinReplayFrom;
       fs::copy_file(from[shown].rgb_path, to[i].rgb_path, fs::copy_options::overwrite_existing);
-      ImageU16 depth = ReadImageU16(from[shown].depth_path);
-      for (uint16_t& d : depth.data)
-        d = static_cast<uint16_t>(std::min(65535.0, std::round(d * depth_scale)));
-      WriteImage(to[i].depth_path, depth);
+      WriteScaledDepth(from[shown].depth_path, depth_scale, to[i].depth_path);
     }
     RunSlamOptions o;
     o.slam.tracking.dense_fallback = false;
@@ -251,10 +254,7 @@ TEST_F(SlamRobustnessTest, LostReasonSaysWhyNothingWasTracked) {
 // trajectory bends; with it, the scale is found again at the next keyframe.
 TEST_F(SlamRobustnessTest, DepthScaleCorrectionFollowsADepthScaleJump) {
   const std::string seq = EditedCopy("seq", kGapStart, kFrames - kGapStart, [](const SequenceFrame& f) {
-    ImageU16 depth = ReadImageU16(f.depth_path);
-    for (uint16_t& d : depth.data)
-      d = static_cast<uint16_t>(std::min(65535.0, std::round(d * kDepthScaleJump)));
-    WriteImage(f.depth_path, depth);
+    WriteScaledDepth(f.depth_path, kDepthScaleJump, f.depth_path);
   });
   RunSlamOptions o;
   o.slam.deterministic = true;
