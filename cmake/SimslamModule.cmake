@@ -10,7 +10,9 @@ if(SIMSLAM_WERROR)
   target_compile_options(simslam_warnings INTERFACE -Werror)
 endif()
 if(SIMSLAM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -O1, as ASan advises: at -O0 the tests run a median 47x their Release
+  # time (docs/sanitize.md), too slow for the whole suite in one sitting.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
