@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -43,22 +44,44 @@ void CommitTempFile(const std::string& temp_path, const std::string& path) {
 }
 
 void WriteFileAtomic(const std::string& path, std::string_view bytes) {
+  AtomicFileWriter out(path);
+  out.Write(bytes);
+  out.Commit();
+}
+
+AtomicFileWriter::AtomicFileWriter(const std::string& path) : path_(path), temp_(TempPathFor(path)) {
   EnsureParentDirectory(path);
-  const std::string temp = TempPathFor(path);
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write: " + std::strerror(errno));
-    errno = 0;
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      const int error = errno;  // ENOSPC on a full disk
-      std::error_code ec;
-      std::filesystem::remove(temp, ec);
-      throw InputError(path + ": write failed: " + (error != 0 ? std::strerror(error) : "disk full?"));
-    }
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (file_ == nullptr) throw InputError(path_ + ": cannot write: " + std::strerror(errno));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (file_ == nullptr) return;
+  std::fclose(file_);
+  std::remove(temp_.c_str());
+}
+
+void AtomicFileWriter::Write(std::string_view bytes) {
+  errno = 0;
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) Fail(errno);
+}
+
+void AtomicFileWriter::Commit() {
+  errno = 0;
+  const bool flushed = std::fflush(file_) == 0;
+  const int error = errno;
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!flushed || !closed) {
+    std::remove(temp_.c_str());
+    Fail(error != 0 ? error : errno);
   }
-  CommitTempFile(temp, path);
+  CommitTempFile(temp_, path_);
+}
+
+void AtomicFileWriter::Fail(int error) {
+  // ENOSPC on a full disk; the destructor removes the temporary file.
+  throw InputError(path_ + ": write failed: " + (error != 0 ? std::strerror(error) : "disk full?"));
 }
 
 std::string ReadFileBytes(const std::string& path) {

@@ -5,8 +5,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -44,6 +47,7 @@ class Writer {
   }
   void PutBytes(const void* data, size_t n) { bytes_.append(static_cast<const char*>(data), n); }
   const std::string& bytes() const { return bytes_; }
+  void Clear() { bytes_.clear(); }
 
  private:
   std::string bytes_;
@@ -85,6 +89,41 @@ void PutPose(Writer* w, const SE3d& T) {
   const Eigen::Quaterniond& q = T.quaternion();
   for (double v : {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()})
     w->Put(v);
+}
+
+// The file's parts: its header (camera, floor, keyframe count), then per
+// keyframe a head (id, time, segment, pose) and a body (features, images).
+// The recorder spools bodies as the run goes and writes heads at the end.
+void PutHeader(Writer* w, const CameraModel& c, double floor_z, size_t keyframes) {
+  w->PutBytes(kMagic, sizeof kMagic);
+  w->Put<int32_t>(c.width);
+  w->Put<int32_t>(c.height);
+  for (double v : {c.fx, c.fy, c.cx, c.cy}) w->Put(v);
+  w->Put<int32_t>(static_cast<int32_t>(c.distortion));
+  w->Put<uint64_t>(c.coeffs.size());
+  for (double v : c.coeffs) w->Put(v);
+  w->Put(floor_z);
+  w->Put<uint64_t>(keyframes);
+}
+
+void PutKeyframeHead(Writer* w, int id, int64_t t_ns, int segment, const SE3d& T_session_camera) {
+  w->Put<int32_t>(id);
+  w->Put<int64_t>(t_ns);
+  w->Put<int32_t>(segment);
+  PutPose(w, T_session_camera);
+}
+
+void PutKeyframeBody(Writer* w, const SessionKeyframe& k) {
+  w->Put<uint64_t>(k.normalized.size());
+  for (size_t i = 0; i < k.normalized.size(); ++i) {
+    w->PutBytes(k.normalized[i].data(), 2 * sizeof(float));
+    w->PutBytes(k.p_camera[i].data(), 3 * sizeof(float));
+    w->PutBytes(k.descriptors.ptr<uint8_t>(static_cast<int>(i)), 32);
+  }
+  w->Put<int32_t>(k.depth.width);
+  w->Put<int32_t>(k.depth.height);
+  w->PutBytes(k.depth.data.data(), k.depth.data.size() * sizeof(float));
+  w->PutBytes(k.rgb.data.data(), k.rgb.data.size());
 }
 
 SE3d GetPose(Reader* r) {
@@ -325,23 +364,46 @@ CameraModel SessionMap::HalfCamera() const {
   return half;
 }
 
+// The recorder keeps each keyframe's body in a spool file, not in memory (a
+// long run records thousands: about 0.55 MB each at 640x480), and an index.
+// The spool is unlinked as soon as it is open, so nothing is left behind
+// whatever ends the run.
 struct SessionRecorder::Impl {
+  struct Spooled {
+    int64_t offset = 0;
+    size_t size = 0;
+  };
   CameraModel camera;
   slam_internal::FeatureExtractor extractor;
-  std::map<int64_t, SessionKeyframe> recorded;  // by timestamp
+  std::string spool_path;
+  std::FILE* spool = nullptr;
+  int64_t spool_end = 0;
+  std::map<int64_t, Spooled> recorded;  // by timestamp
+
+  [[noreturn]] void SpoolFailed(int error) const {
+    throw InputError(spool_path + ": session map spool: write failed: " +
+                     (error != 0 ? std::strerror(error) : "disk full?"));
+  }
 };
 
-SessionRecorder::SessionRecorder(const CameraModel& camera, const SlamOptions& options)
-    : impl_(new Impl{
-          camera, slam_internal::FeatureExtractor(camera, options.features, options.tracking), {}}) {}
+SessionRecorder::SessionRecorder(const CameraModel& camera, const SlamOptions& options,
+                                 const std::string& spool_dir)
+    : impl_(new Impl{camera, slam_internal::FeatureExtractor(camera, options.features, options.tracking)}) {
+  impl_->spool_path = TempPathFor((std::filesystem::path(spool_dir) / "session_map.spool").string());
+  impl_->spool = std::fopen(impl_->spool_path.c_str(), "w+b");
+  if (impl_->spool == nullptr)
+    throw InputError(impl_->spool_path + ": cannot write: " + std::strerror(errno));
+  std::remove(impl_->spool_path.c_str());
+}
 
-SessionRecorder::~SessionRecorder() = default;
+SessionRecorder::~SessionRecorder() {
+  if (impl_->spool != nullptr) std::fclose(impl_->spool);
+}
 
 void SessionRecorder::AddKeyframeFrame(int64_t t_ns, const ImageRgb8& rgb, const ImageF32& depth_z_m) {
   const slam_internal::Features f = impl_->extractor.Extract(rgb, depth_z_m);
   SessionKeyframe k;
-  k.t_ns = t_ns;
-  k.descriptors = f.descriptors.clone();
+  k.descriptors = f.descriptors;
   for (int i = 0; i < f.size(); ++i) {
     const Eigen::Vector2d& n = f.normalized[i];
     k.normalized.push_back(n.cast<float>());
@@ -359,58 +421,57 @@ void SessionRecorder::AddKeyframeFrame(int64_t t_ns, const ImageRgb8& rgb, const
       for (int c = 0; c < 3; ++c) k.rgb.at(x, y, c) = rgb.at(2 * x, 2 * y, c);
     }
   }
-  impl_->recorded[t_ns] = std::move(k);
+  Writer body;
+  PutKeyframeBody(&body, k);
+  // Appended at the end (a C stream must seek between a read and a write).
+  errno = 0;
+  if (fseeko(impl_->spool, impl_->spool_end, SEEK_SET) != 0 ||
+      std::fwrite(body.bytes().data(), 1, body.bytes().size(), impl_->spool) != body.bytes().size())
+    impl_->SpoolFailed(errno);
+  impl_->recorded[t_ns] = {impl_->spool_end, body.bytes().size()};
+  impl_->spool_end += static_cast<int64_t>(body.bytes().size());
 }
 
-SessionMap SessionRecorder::Finish(const std::vector<SlamKeyframe>& keyframes, double floor_z) {
-  SessionMap map;
-  map.camera = impl_->camera;
-  map.floor_z = floor_z;
-  std::vector<SlamKeyframe> sorted = keyframes;
-  std::sort(sorted.begin(), sorted.end(),
-            [](const SlamKeyframe& a, const SlamKeyframe& b) { return a.id < b.id; });
-  for (const SlamKeyframe& k : sorted) {
+void SessionRecorder::Write(const std::string& path, const std::vector<SlamKeyframe>& keyframes,
+                            double floor_z) {
+  std::vector<std::pair<const SlamKeyframe*, Impl::Spooled>> kept;
+  for (const SlamKeyframe& k : keyframes) {
     const auto it = impl_->recorded.find(k.t_ns);
-    if (it == impl_->recorded.end()) continue;
-    SessionKeyframe kf = std::move(it->second);
-    impl_->recorded.erase(it);
-    kf.id = k.id;
-    kf.segment = k.segment;
-    kf.T_session_camera = k.T_world_camera;
-    map.keyframes.push_back(std::move(kf));
+    if (it != impl_->recorded.end()) kept.emplace_back(&k, it->second);
   }
-  return map;
+  std::sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.first->id < b.first->id; });
+  AtomicFileWriter out(path);
+  Writer w;
+  PutHeader(&w, impl_->camera, floor_z, kept.size());
+  out.Write(w.bytes());
+  std::string body;
+  for (const auto& [k, spooled] : kept) {
+    w.Clear();
+    PutKeyframeHead(&w, k->id, k->t_ns, k->segment, k->T_world_camera);
+    out.Write(w.bytes());
+    body.resize(spooled.size);
+    errno = 0;
+    if (fseeko(impl_->spool, spooled.offset, SEEK_SET) != 0 ||
+        std::fread(body.data(), 1, body.size(), impl_->spool) != body.size())
+      throw InputError(impl_->spool_path + ": session map spool: read failed: " +
+                       (errno != 0 ? std::strerror(errno) : "cut short"));
+    out.Write(body);
+  }
+  out.Commit();
 }
 
 void WriteSessionMap(const std::string& path, const SessionMap& map) {
+  AtomicFileWriter out(path);
   Writer w;
-  w.PutBytes(kMagic, sizeof kMagic);
-  const CameraModel& c = map.camera;
-  w.Put<int32_t>(c.width);
-  w.Put<int32_t>(c.height);
-  for (double v : {c.fx, c.fy, c.cx, c.cy}) w.Put(v);
-  w.Put<int32_t>(static_cast<int32_t>(c.distortion));
-  w.Put<uint64_t>(c.coeffs.size());
-  for (double v : c.coeffs) w.Put(v);
-  w.Put(map.floor_z);
-  w.Put<uint64_t>(map.keyframes.size());
+  PutHeader(&w, map.camera, map.floor_z, map.keyframes.size());
+  out.Write(w.bytes());
   for (const SessionKeyframe& k : map.keyframes) {
-    w.Put<int32_t>(k.id);
-    w.Put<int64_t>(k.t_ns);
-    w.Put<int32_t>(k.segment);
-    PutPose(&w, k.T_session_camera);
-    w.Put<uint64_t>(k.normalized.size());
-    for (size_t i = 0; i < k.normalized.size(); ++i) {
-      w.PutBytes(k.normalized[i].data(), 2 * sizeof(float));
-      w.PutBytes(k.p_camera[i].data(), 3 * sizeof(float));
-      w.PutBytes(k.descriptors.ptr<uint8_t>(static_cast<int>(i)), 32);
-    }
-    w.Put<int32_t>(k.depth.width);
-    w.Put<int32_t>(k.depth.height);
-    w.PutBytes(k.depth.data.data(), k.depth.data.size() * sizeof(float));
-    w.PutBytes(k.rgb.data.data(), k.rgb.data.size());
+    w.Clear();
+    PutKeyframeHead(&w, k.id, k.t_ns, k.segment, k.T_session_camera);
+    PutKeyframeBody(&w, k);
+    out.Write(w.bytes());
   }
-  WriteFileAtomic(path, w.bytes());
+  out.Commit();
 }
 
 SessionMap ReadSessionMap(const std::string& path) {

@@ -262,7 +262,7 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   const SlamOptions slam_options =
       WithProviderDepthNoise(options.slam, *provider, /*config_given=*/!options.config_path.empty());
   SlamSystem slam(camera, slam_options, camera_height);
-  SessionRecorder recorder(camera, slam_options);
+  SessionRecorder recorder(camera, slam_options, options.out_dir);
   std::vector<double> depth_ms;  // the provider's time per frame (the network's, for mono)
   {
     Progress progress("slam " + seq.filename().string(), static_cast<int>(frames.size()), options.progress);
@@ -348,8 +348,7 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   timing["optimization"] = StageJson(s.times.optimization);
   timing["peak_rss_mb"] = PeakRssMb();
   WriteFileAtomic((out / "timing.json").string(), JsonText(timing));
-  result.session = recorder.Finish(s.keyframes, floor_z);
-  WriteSessionMap((out / "session_map.bin").string(), result.session);
+  recorder.Write((out / "session_map.bin").string(), s.keyframes, floor_z);
 
   nlohmann::json run;
   run["schema"] = "simslam.slam/1";
@@ -391,13 +390,14 @@ RunSlamResult RunSlam(const RunSlamOptions& options) {
   run["warnings"] = result.warnings;
   run["session_map"] = "session_map.bin";
   if (prior) {
-    MergeResult merge = MergeSessions(*prior, result.session, options.merge);
+    const SessionMap session = ReadSessionMap((out / "session_map.bin").string());
+    MergeResult merge = MergeSessions(*prior, session, options.merge);
     nlohmann::json j = MergeJson(merge);
     j["prior_map"] = options.prior_map;
     if (merge.merged) {
       const std::vector<StampedPose> prior_trajectory =
           ReadTumTrajectory((fs::path(options.prior_map) / "trajectory.txt").string());
-      WriteMerged(out, *prior, result.session, prior_trajectory, s.trajectory, merge, slam_options.map);
+      WriteMerged(out, *prior, session, prior_trajectory, s.trajectory, merge, slam_options.map);
     }
     run["prior_map"] = j;
     result.prior_merge = std::move(merge);
@@ -428,10 +428,12 @@ RunPairResult RunSlamPair(const RunSlamOptions& options) {
   session.out_dir = (out / "second").string();
   result.second = RunSlam(session);
 
-  result.merge = MergeSessions(result.first.session, result.second.session, options.merge);
+  const SessionMap first = ReadSessionMap((out / "first" / "session_map.bin").string());
+  const SessionMap second = ReadSessionMap((out / "second" / "session_map.bin").string());
+  result.merge = MergeSessions(first, second, options.merge);
   if (result.merge.merged) {
-    WriteMerged(out, result.first.session, result.second.session, result.first.summary.trajectory,
-                result.second.summary.trajectory, result.merge, options.slam.map);
+    WriteMerged(out, first, second, result.first.summary.trajectory, result.second.summary.trajectory,
+                result.merge, options.slam.map);
   }
   nlohmann::json run;
   run["schema"] = "simslam.slam_pair/1";

@@ -1,4 +1,4 @@
-// Tests for the file helpers: atomic writes leave only the finished file, and
+// Tests for the file helpers: atomic writes (whole or in pieces) leave only the finished file, and
 // read errors are clean InputErrors.
 #include "simslam/core/fs.h"
 
@@ -66,6 +66,29 @@ TEST_F(FsTest, FailedCommitRemovesTheTempFile) {
     EXPECT_EQ(std::string(e.what()).rfind(target + ": cannot write: ", 0), 0u) << e.what();
   }
   EXPECT_TRUE(Listing(dir_).empty());
+}
+
+TEST_F(FsTest, PiecewiseWriterShowsTheFileOnlyWhenCommitted) {
+  const std::string path = (dir_ / "map.bin").string();
+  WriteFileAtomic(path, "old");
+  {
+    AtomicFileWriter out(path);
+    out.Write("new ");
+    out.Write(std::string("pieces\0", 7));
+    // Until the commit the old file is what a reader sees.
+    EXPECT_EQ(ReadFileBytes(path), "old");
+    out.Commit();
+  }
+  EXPECT_EQ(ReadFileBytes(path), std::string("new pieces\0", 11));
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"map.bin"});
+  // A writer abandoned half way (an exception on the way) leaves the old
+  // file and no temporary one.
+  {
+    AtomicFileWriter out(path);
+    out.Write("half");
+  }
+  EXPECT_EQ(ReadFileBytes(path), std::string("new pieces\0", 11));
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"map.bin"});
 }
 
 TEST_F(FsTest, ReadingAMissingFileIsAnInputError) {

@@ -26,26 +26,41 @@ constexpr double kRoundTripPoseTolerance = 1e-12;
 
 class MultiSessionTest : public test::TempDirTest {
  protected:
-  // The session map of a SLAM run on the first kFrames of the loop.
-  static const SessionMap& Session() {
-    static const SessionMap map = [] {
+  // The session map file a SLAM run on the first kFrames of the loop wrote
+  // (its recorder streams it from a spool), and the map read from it.
+  struct Recorded {
+    std::string file_bytes;
+    SessionMap map;
+  };
+  static const Recorded& Run() {
+    static const Recorded recorded = [] {
       RunSlamOptions o;
       o.seq_dir = test::GeneratedSequence(test::HandheldLoopConfig(), kFrames);
       o.out_dir =
           (std::filesystem::temp_directory_path() / ("multi_session_" + std::to_string(::getpid()))).string();
       o.progress = false;
-      RunSlamResult r = RunSlam(o);
+      RunSlam(o);
+      const std::string path = o.out_dir + "/session_map.bin";
+      Recorded r{ReadFileBytes(path), ReadSessionMap(path)};
+      // Nothing but the run's outputs is left in its folder (the spool is gone).
+      for (const auto& entry : std::filesystem::directory_iterator(o.out_dir))
+        EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
       std::filesystem::remove_all(o.out_dir);
-      return r.session;
+      return r;
     }();
-    return map;
+    return recorded;
   }
+  static const SessionMap& Session() { return Run().map; }
 };
 
 TEST_F(MultiSessionTest, SessionMapRoundTripsThroughItsFile) {
   const SessionMap& map = Session();
   ASSERT_GE(map.keyframes.size(), 3u);
   WriteSessionMap(Path("a.bin"), map);
+  // The recorder's file, written a keyframe at a time from its spool, has
+  // the layout of the whole map written from memory (the bytes may differ
+  // only in the last bits of the renormalised quaternions).
+  EXPECT_EQ(ReadFileBytes(Path("a.bin")).size(), Run().file_bytes.size());
   const SessionMap back = ReadSessionMap(Path("a.bin"));
   ASSERT_EQ(back.keyframes.size(), map.keyframes.size());
   for (size_t i = 0; i < map.keyframes.size(); ++i) {

@@ -57,17 +57,21 @@ struct SessionMap {
 
 // Collects a session's keyframes while it runs: give it each frame the SLAM
 // made a keyframe (TrackResult::keyframe), the images the SLAM was given.
+// Memory stays flat however long the run: each keyframe goes to a spool
+// file in spool_dir (unlinked at once, so it never outlives the recorder).
+// Throws InputError when the spool cannot be written (a full disk).
 class SessionRecorder {
  public:
-  SessionRecorder(const CameraModel& camera, const SlamOptions& options);
+  SessionRecorder(const CameraModel& camera, const SlamOptions& options, const std::string& spool_dir);
   ~SessionRecorder();
   SessionRecorder(const SessionRecorder&) = delete;
   SessionRecorder& operator=(const SessionRecorder&) = delete;
 
   void AddKeyframeFrame(int64_t t_ns, const ImageRgb8& rgb, const ImageF32& depth_z_m);
-  // The keyframes that survived to the end (matched by timestamp; culled ones
-  // are dropped) under their final poses.
-  SessionMap Finish(const std::vector<SlamKeyframe>& keyframes, double floor_z);
+  // Writes the session map (as WriteSessionMap) of the keyframes that
+  // survived to the end (matched by timestamp; culled ones are dropped)
+  // under their final poses, a keyframe at a time from the spool.
+  void Write(const std::string& path, const std::vector<SlamKeyframe>& keyframes, double floor_z);
 
  private:
   struct Impl;

@@ -54,8 +54,9 @@ struct RunSlamResult {
   std::vector<std::string> warnings;  // one line per skipped frame (also on stderr)
   double tracking_median_ms = 0.0;    // features + tracking per frame
   double tracking_p95_ms = 0.0;
-  SessionMap session;                      // what was saved as session_map.bin
-  std::optional<MergeResult> prior_merge;  // with prior_map
+  // with prior_map. The session map itself is only in RUN/session_map.bin
+  // (ReadSessionMap): a long run never holds it in memory.
+  std::optional<MergeResult> prior_merge;
 };
 
 // InputError (one line) when the sequence cannot be used at all; frames that
