@@ -1,6 +1,17 @@
 # One GoogleTest binary per test file (test_<module>_<name>), discovered into
 # ctest; tests/<module>/*_test.cc link simslam_<module>.
 include(GoogleTest)
+# Script tests have time limits sized for a Release build; the sanitizer
+# build runs the same work several times slower (docs/sanitize.md).
+if(SIMSLAM_SANITIZE)
+  set(SIMSLAM_TIMEOUT_SCALE 10)
+else()
+  set(SIMSLAM_TIMEOUT_SCALE 1)
+endif()
+function(simslam_timeout out seconds)
+  math(EXPR scaled "${seconds} * ${SIMSLAM_TIMEOUT_SCALE}")
+  set(${out} ${scaled} PARENT_SCOPE)
+endfunction()
 function(simslam_test_module module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
   foreach(src ${srcs})
@@ -52,7 +63,8 @@ if(TARGET simslam_suite)
            COMMAND simslam suite ${PROJECT_SOURCE_DIR}/suites/quick.yaml --out ${CMAKE_BINARY_DIR}/suite-quick
                    --cache ${CMAKE_BINARY_DIR}/suite-cache --baseline ${PROJECT_SOURCE_DIR}/suites/quick_baseline.json
                    -j 2 --force)
-  set_tests_properties(regression.quick PROPERTIES LABELS regression TIMEOUT 900 PROCESSORS 2)
+  simslam_timeout(timeout 900)
+  set_tests_properties(regression.quick PROPERTIES LABELS regression TIMEOUT ${timeout} PROCESSORS 2)
 endif()
 if(TARGET simslam_dataset)
   simslam_test_module(dataset)
@@ -62,4 +74,5 @@ add_subdirectory(slurm)  # make test-slurm's proof as a ctest (label slurm)
 # libFuzzer targets of fuzz/, 20 s each in their own clang build of the
 # readers (docs/fuzzing.md); skipped where clang is missing.
 add_test(NAME fuzz.readers COMMAND bash ${PROJECT_SOURCE_DIR}/tools/fuzz.sh ${CMAKE_BINARY_DIR}/fuzz 20 2)
-set_tests_properties(fuzz.readers PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77)
+simslam_timeout(timeout 900)
+set_tests_properties(fuzz.readers PROPERTIES LABELS fuzz TIMEOUT ${timeout} SKIP_RETURN_CODE 77)

@@ -5,4 +5,5 @@
 add_test(NAME slurm.one_node
          COMMAND bash ${PROJECT_SOURCE_DIR}/tools/slurm_local.sh --simslam $<TARGET_FILE:simslam>
                  --suite ${CMAKE_CURRENT_SOURCE_DIR}/suite.yaml)
-set_tests_properties(slurm.one_node PROPERTIES LABELS slurm TIMEOUT 300 SKIP_RETURN_CODE 77)
+simslam_timeout(timeout 300)
+set_tests_properties(slurm.one_node PROPERTIES LABELS slurm TIMEOUT ${timeout} SKIP_RETURN_CODE 77)
