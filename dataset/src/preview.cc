@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "simslam/core/cv_view.h"
 #include "simslam/core/error.h"
 #include "simslam/core/fs.h"
 #include "simslam/core/image.h"
@@ -20,9 +21,8 @@ namespace fs = std::filesystem;
 constexpr int kLabelHeight = 18;  // px strip above each tile for the stamp
 
 cv::Mat ToBgr(const ImageRgb8& rgb) {
-  cv::Mat image(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
   cv::Mat bgr;
-  cv::cvtColor(image, bgr, cv::COLOR_RGB2BGR);
+  cv::cvtColor(CvView(rgb), bgr, cv::COLOR_RGB2BGR);
   return bgr;
 }
 

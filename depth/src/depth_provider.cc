@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "simslam/core/cv_view.h"
 #include "simslam/core/error.h"
 #include "simslam/depth/mono_depth_model.h"
 
@@ -33,10 +34,9 @@ void GuidedFilterInto(const ImageRgb8& guide, const ImageF32& input, int radius_
                       GuidedFilterBuffers& w, ImageF32* out) {
   SIMSLAM_CHECK(guide.width == input.width && guide.height == input.height && input.channels == 1);
   const cv::Size size(input.width, input.height);
-  cv::Mat rgb(size, CV_8UC3, const_cast<uint8_t*>(guide.data.data()));
-  cv::cvtColor(rgb, w.grey8, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(CvView(guide), w.grey8, cv::COLOR_RGB2GRAY);
   w.grey8.convertTo(w.grey, CV_32F, 1.0 / 255.0);
-  cv::Mat p(size, CV_32F, const_cast<float*>(input.data.data()));
+  const cv::Mat p = CvView(input);
   // Normalised box means over (2r+1)^2 windows, replicated at the border;
   // the per-pixel algebra in one loop each for a, b and q.
   const cv::Size window(2 * radius_px + 1, 2 * radius_px + 1);
@@ -118,19 +118,15 @@ class MonoDepthProvider : public DepthProvider {
   ImageF32 Depth(const ImageRgb8& rgb, ImageF32 /*sequence_depth_z*/) override {
     CheckSize("the RGB image", rgb.width, rgb.height, camera_);
     const int w = model_.input_width(), h = model_.input_height();
-    cv::Mat rgb_mat(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
     ImageRgb8 input(w, h, 3);
-    cv::Mat input_mat(h, w, CV_8UC3, input.data.data());
     // INTER_AREA as in training (tools/train_depth.py).
-    cv::resize(rgb_mat, input_mat, input_mat.size(), 0, 0, cv::INTER_AREA);
+    cv::resize(CvView(rgb), CvView(input), cv::Size(w, h), 0, 0, cv::INTER_AREA);
     const ImageF32 y = model_.Forward(input);
 
     // Upsample and refine the log depth: relative errors and edges are what
     // matter, and the log keeps the filter from mixing near and far linearly.
     ImageF32 log_depth(rgb.width, rgb.height, 1);
-    cv::Mat y_mat(h, w, CV_32F, const_cast<float*>(y.data.data()));
-    cv::Mat log_mat(rgb.height, rgb.width, CV_32F, log_depth.data.data());
-    cv::resize(y_mat, log_mat, log_mat.size(), 0, 0, cv::INTER_LINEAR);
+    cv::resize(CvView(y), CvView(log_depth), cv::Size(rgb.width, rgb.height), 0, 0, cv::INTER_LINEAR);
     if (options_.refine) {
       GuidedFilterInto(rgb, log_depth, radius_px_, options_.refine_eps, filter_buffers_, &refined_);
       std::swap(log_depth, refined_);

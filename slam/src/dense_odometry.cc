@@ -6,6 +6,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "simslam/core/cv_view.h"
+
 namespace simslam::slam_internal {
 namespace {
 
@@ -25,7 +27,7 @@ constexpr int kAgreementStride = 4;  // pixels sampled in each direction
 constexpr double kAgreementSigmas = 3.0;
 
 cv::Mat Grey(const ImageRgb8& rgb) {
-  const cv::Mat view(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
+  const cv::Mat view = CvView(rgb);
   cv::Mat grey;
   cv::cvtColor(view, grey, cv::COLOR_RGB2GRAY);
   return grey;
@@ -44,7 +46,7 @@ DenseOdometry::DenseOdometry(const CameraModel& camera, double min_depth, double
 DenseOdometry::~DenseOdometry() = default;
 
 void DenseOdometry::SetKeyframe(int keyframe_id, const ImageRgb8& rgb, const ImageF32& depth_z_m) {
-  keyframe_depth_ = DepthView(depth_z_m).clone();
+  keyframe_depth_ = CvView(depth_z_m).clone();
   keyframe_ = cv::rgbd::OdometryFrame::create(Grey(rgb), keyframe_depth_);
   odometry_->prepareFrameCache(keyframe_, cv::rgbd::OdometryFrame::CACHE_DST);
   keyframe_id_ = keyframe_id;
@@ -54,7 +56,7 @@ std::optional<DenseAlignment> DenseOdometry::Align(const ImageRgb8& rgb, const I
                                                    const SE3d& T_keyframe_camera_guess) {
   if (!keyframe_) return std::nullopt;
   cv::Ptr<cv::rgbd::OdometryFrame> frame =
-      cv::rgbd::OdometryFrame::create(Grey(rgb), DepthView(depth_z_m).clone());
+      cv::rgbd::OdometryFrame::create(Grey(rgb), CvView(depth_z_m).clone());
   cv::Mat init;
   cv::eigen2cv(Eigen::Matrix4d(T_keyframe_camera_guess.Matrix()), init);
   cv::Mat Rt;
@@ -70,12 +72,8 @@ std::optional<DenseAlignment> DenseOdometry::Align(const ImageRgb8& rgb, const I
 
 DenseAlignment DenseOdometry::Agreement(const ImageF32& depth_z_m, const SE3d& T_keyframe_camera) const {
   if (keyframe_depth_.empty()) return {T_keyframe_camera, 0.0, 0};
-  return DepthAgreement(camera_, DepthView(depth_z_m), 1, keyframe_depth_, 1, T_keyframe_camera, min_depth_,
+  return DepthAgreement(camera_, CvView(depth_z_m), 1, keyframe_depth_, 1, T_keyframe_camera, min_depth_,
                         max_depth_);
-}
-
-cv::Mat DepthView(const ImageF32& depth_z_m) {
-  return cv::Mat(depth_z_m.height, depth_z_m.width, CV_32FC1, const_cast<float*>(depth_z_m.data.data()));
 }
 
 cv::Mat SampleDepth(const ImageF32& depth_z_m, int stride) {

@@ -26,8 +26,6 @@ struct DenseAlignment {
 // Every `stride`-th pixel of a depth image in each direction (CV_32F), what
 // a keyframe keeps for the depth check of a relocalisation.
 cv::Mat SampleDepth(const ImageF32& depth_z_m, int stride);
-// A CV_32F view of a depth image, no copy: valid while the image is.
-cv::Mat DepthView(const ImageF32& depth_z_m);
 
 // The depth agreement of a frame with a keyframe under a pose: of the
 // frame's pixels with depth in [min, max] (every 4th in each direction, of

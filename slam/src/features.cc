@@ -7,6 +7,8 @@
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 
+#include "simslam/core/cv_view.h"
+
 namespace simslam::slam_internal {
 namespace {
 
@@ -70,7 +72,7 @@ double FeatureExtractor::LevelScale(int octave) const {
 }
 
 Features FeatureExtractor::Extract(const ImageRgb8& rgb, const ImageF32& depth_z_m) const {
-  const cv::Mat color(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
+  const cv::Mat color = CvView(rgb);
   cv::Mat gray;
   cv::cvtColor(color, gray, cv::COLOR_RGB2GRAY);
 

@@ -21,6 +21,7 @@
 #include "bundle_adjustment.h"
 #include "dense_odometry.h"
 #include "features.h"
+#include "simslam/core/cv_view.h"
 #include "simslam/core/error.h"
 
 namespace simslam {
@@ -238,7 +239,7 @@ struct SlamSystem::Impl {
           }
           ImageF32 scaled;
           if (relocalized &&
-              !DepthAgrees(found->first, DepthView(AtMapScale(depth, &scaled)), 1, relocalized->first)) {
+              !DepthAgrees(found->first, CvView(AtMapScale(depth, &scaled)), 1, relocalized->first)) {
             relocalized.reset();
             ++relocalizations_refused_depth;
           }
