@@ -68,5 +68,6 @@ map:
   obstacle_min_height: 0.10
   obstacle_max_height: 1.50
   grid_margin: 0.5
+  max_build_points: 2097152  # points voxel-sorted at a time for the final map (24 B each): memory, not bytes
 deterministic: false           # true: mapping inline, byte-identical runs on any number of threads
 depth_scale_correction: false  # true: rescale each keyframe's depth to the map (monocular depth)

@@ -122,14 +122,17 @@ bool IsOnDepthEdge(const ImageF32& depth, int x, int y, float ratio) {
 //
 // `source` hands out its points in chunks: num_chunks(), ChunkSize(c) and
 // ForEach(c, emit) calling emit(p, rgb) for each point of chunk c, the same
-// points in the same order on every call; all points lie in `bounds`. Two
-// passes over the chunks (count per bucket of the keys' top bits, then a
-// stable scatter into buckets) and a stable radix sort of each bucket in
-// cache: points with equal keys are summed in source order, so the result
-// depends on the source alone, not on threads. Only keys and the scattered
-// points are stored, not a copy of the input.
+// points in the same order on every call; all points lie in `bounds`. A pass
+// over the chunks counts the points per bucket of the keys' top bits; then,
+// for each run of buckets that holds at most `max_sorted_points` points (or
+// one bucket), a pass scatters that run's points into its buckets, stably,
+// and each bucket is radix-sorted in cache and reduced. Points with equal
+// keys are summed in source order, so the result depends on the source
+// alone: not on threads, nor on max_sorted_points, which only bounds the
+// memory (24 bytes a point, beside 8 for every point's key).
 template <typename Source>
-Cloud VoxelFilter(const Source& source, const Eigen::AlignedBox3f& bounds, double voxel_size) {
+Cloud VoxelFilter(const Source& source, const Eigen::AlignedBox3f& bounds, double voxel_size,
+                  size_t max_sorted_points) {
   const size_t num_chunks = source.num_chunks();
   std::vector<size_t> chunk_begin(num_chunks + 1, 0);
   for (size_t c = 0; c < num_chunks; ++c) chunk_begin[c + 1] = chunk_begin[c] + source.ChunkSize(c);
@@ -144,7 +147,7 @@ Cloud VoxelFilter(const Source& source, const Eigen::AlignedBox3f& bounds, doubl
   const int shift = keys.total_bits() - bucket_bits;
   const size_t num_buckets = size_t{1} << bucket_bits;
 
-  // The first pass's keys are kept, so that both passes agree on them
+  // The first pass's keys are kept, so that every pass agrees on them
   // whatever the compiler makes of the floating point in each.
   auto key_of = std::make_unique_for_overwrite<uint64_t[]>(n);
   std::vector<size_t> offsets(num_chunks * num_buckets, 0);
@@ -165,53 +168,71 @@ Cloud VoxelFilter(const Source& source, const Eigen::AlignedBox3f& bounds, doubl
     for (size_t c = 0; c < num_chunks; ++c) sum += std::exchange(offsets[c * num_buckets + b], sum);
   }
   bucket_begin[num_buckets] = sum;
-  auto sorted = std::make_unique_for_overwrite<KeyedPoint[]>(n);
-  tbb::parallel_for(size_t{0}, num_chunks, [&](size_t c) {
-    size_t i = chunk_begin[c];
-    size_t* next = &offsets[c * num_buckets];
-    source.ForEach(c, [&](const Eigen::Vector3f& p, const Rgb& rgb) {
-      const uint64_t key = key_of[i++];
-      sorted[next[key >> shift]++] = {key, p, rgb};
-    });
-  });
-  key_of.reset();
+  // Runs of buckets [first, last) of at most max_sorted_points points.
+  std::vector<std::pair<size_t, size_t>> runs;
+  for (size_t first = 0; first < num_buckets;) {
+    size_t last = first + 1;
+    while (last < num_buckets && bucket_begin[last + 1] - bucket_begin[first] <= max_sorted_points) ++last;
+    runs.emplace_back(first, last);
+    first = last;
+  }
+  size_t most = 0;
+  for (const auto& [first, last] : runs) most = std::max(most, bucket_begin[last] - bucket_begin[first]);
+  auto sorted = std::make_unique_for_overwrite<KeyedPoint[]>(most);
 
-  // Per bucket: sort, then write the voxel means over the bucket's start.
   tbb::enumerable_thread_specific<std::vector<KeyedPoint>> scratch;
-  std::vector<size_t> voxels_before(num_buckets + 1, 0);
-  tbb::parallel_for(size_t{0}, num_buckets, [&](size_t b) {
-    const size_t first = bucket_begin[b], last = bucket_begin[b + 1];
-    std::vector<KeyedPoint>& buffer = scratch.local();
-    if (buffer.size() < last - first) buffer.resize(last - first);
-    RadixSortLowBits(&sorted[first], buffer.data(), last - first, shift);
-    size_t voxel = first;
-    for (size_t i = first; i < last;) {
-      Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
-      Eigen::Vector3d sum_rgb = Eigen::Vector3d::Zero();
-      size_t j = i;
-      for (; j < last && sorted[j].key == sorted[i].key; ++j) {
-        sum_p += sorted[j].p.cast<double>();
-        sum_rgb += Eigen::Vector3d(sorted[j].rgb[0], sorted[j].rgb[1], sorted[j].rgb[2]);
-      }
-      const double count = static_cast<double>(j - i);
-      KeyedPoint& mean = sorted[voxel++];
-      mean.p = (sum_p / count).cast<float>();
-      for (int c = 0; c < 3; ++c) mean.rgb[c] = static_cast<uint8_t>(std::lround(sum_rgb[c] / count));
-      i = j;
-    }
-    voxels_before[b + 1] = voxel - first;
-  });
-  for (size_t b = 0; b < num_buckets; ++b) voxels_before[b + 1] += voxels_before[b];
   Cloud out;
-  out.positions.resize(voxels_before.back());
-  out.colors.resize(voxels_before.back());
-  tbb::parallel_for(size_t{0}, num_buckets, [&](size_t b) {
-    for (size_t v = voxels_before[b]; v < voxels_before[b + 1]; ++v) {
-      const KeyedPoint& mean = sorted[bucket_begin[b] + v - voxels_before[b]];
-      out.positions[v] = mean.p;
-      out.colors[v] = mean.rgb;
-    }
-  });
+  for (const auto& [first_bucket, last_bucket] : runs) {
+    const size_t base = bucket_begin[first_bucket];
+    const uint64_t low = static_cast<uint64_t>(first_bucket), high = static_cast<uint64_t>(last_bucket);
+    tbb::parallel_for(size_t{0}, num_chunks, [&](size_t c) {
+      size_t i = chunk_begin[c];
+      size_t* next = &offsets[c * num_buckets];
+      source.ForEach(c, [&](const Eigen::Vector3f& p, const Rgb& rgb) {
+        const uint64_t key = key_of[i++];
+        const uint64_t bucket = key >> shift;
+        if (bucket >= low && bucket < high) sorted[next[bucket]++ - base] = {key, p, rgb};
+      });
+    });
+    // Per bucket: sort, then write the voxel means over the bucket's start.
+    const size_t num_run = last_bucket - first_bucket;
+    std::vector<size_t> voxels_before(num_run + 1, 0);
+    tbb::parallel_for(size_t{0}, num_run, [&](size_t r) {
+      const size_t first = bucket_begin[first_bucket + r] - base,
+                   last = bucket_begin[first_bucket + r + 1] - base;
+      std::vector<KeyedPoint>& buffer = scratch.local();
+      if (buffer.size() < last - first) buffer.resize(last - first);
+      RadixSortLowBits(&sorted[first], buffer.data(), last - first, shift);
+      size_t voxel = first;
+      for (size_t i = first; i < last;) {
+        Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
+        Eigen::Vector3d sum_rgb = Eigen::Vector3d::Zero();
+        size_t j = i;
+        for (; j < last && sorted[j].key == sorted[i].key; ++j) {
+          sum_p += sorted[j].p.cast<double>();
+          sum_rgb += Eigen::Vector3d(sorted[j].rgb[0], sorted[j].rgb[1], sorted[j].rgb[2]);
+        }
+        const double count = static_cast<double>(j - i);
+        KeyedPoint& mean = sorted[voxel++];
+        mean.p = (sum_p / count).cast<float>();
+        for (int c = 0; c < 3; ++c) mean.rgb[c] = static_cast<uint8_t>(std::lround(sum_rgb[c] / count));
+        i = j;
+      }
+      voxels_before[r + 1] = voxel - first;
+    });
+    for (size_t r = 0; r < num_run; ++r) voxels_before[r + 1] += voxels_before[r];
+    const size_t before = out.positions.size();
+    out.positions.resize(before + voxels_before.back());
+    out.colors.resize(before + voxels_before.back());
+    tbb::parallel_for(size_t{0}, num_run, [&](size_t r) {
+      const size_t start = bucket_begin[first_bucket + r] - base;
+      for (size_t v = voxels_before[r]; v < voxels_before[r + 1]; ++v) {
+        const KeyedPoint& mean = sorted[start + v - voxels_before[r]];
+        out.positions[before + v] = mean.p;
+        out.colors[before + v] = mean.rgb;
+      }
+    });
+  }
   return out;
 }
 
@@ -453,6 +474,7 @@ bool DenseMapOptions::IsValid(std::string* why) const {
     return Fail(why, "max_depth must be finite and > min_depth");
   }
   if (pixel_stride < 1) return Fail(why, "pixel_stride must be >= 1");
+  if (max_build_points < 1) return Fail(why, "max_build_points must be >= 1");
   if (!(max_edge_step > 0.0)) return Fail(why, "max_edge_step must be > 0");
   if (!(grid_resolution > 0.0 && std::isfinite(grid_resolution))) {
     return Fail(why, "grid_resolution must be > 0 and finite");
@@ -595,7 +617,8 @@ void DenseMap::AddKeyframe(int keyframe_id, const ImageF32& depth_z_m, const Ima
       bounds.extend(p_camera.back());
     }
   }
-  Cloud cloud = VoxelFilter(PointList{p_camera, colors}, bounds, options.voxel_size);
+  Cloud cloud =
+      VoxelFilter(PointList{p_camera, colors}, bounds, options.voxel_size, options.max_build_points);
   Eigen::AlignedBox3f filtered_bounds;
   for (const Eigen::Vector3f& p : cloud.positions) filtered_bounds.extend(p);
   impl_->keyframes[keyframe_id] = {std::move(cloud.positions), std::move(cloud.colors), filtered_bounds,
@@ -624,7 +647,8 @@ PlyData DenseMap::BuildCloud(const std::map<int, SE3d>& T_world_keyframe) const 
       kRelativeSlack * std::max(bounds.min().cwiseAbs().maxCoeff(), bounds.max().cwiseAbs().maxCoeff());
   bounds.min().array() -= slack;
   bounds.max().array() += slack;
-  Cloud cloud = VoxelFilter(Impl::PosedPoints{posed}, bounds, impl_->options.voxel_size);
+  Cloud cloud = VoxelFilter(Impl::PosedPoints{posed}, bounds, impl_->options.voxel_size,
+                            impl_->options.max_build_points);
   PlyData ply;
   ply.positions = std::move(cloud.positions);
   ply.colors = std::move(cloud.colors);

@@ -162,7 +162,8 @@ nlohmann::json SlamOptionsJson(const SlamOptions& o) {
               {"grid_resolution", m.grid_resolution},
               {"obstacle_min_height", m.obstacle_min_height},
               {"obstacle_max_height", m.obstacle_max_height},
-              {"grid_margin", m.grid_margin}};
+              {"grid_margin", m.grid_margin},
+              {"max_build_points", m.max_build_points}};
   j["deterministic"] = o.deterministic;
   j["depth_scale_correction"] = o.depth_scale_correction;
   return j;
@@ -261,7 +262,7 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
   });
   ReadSection(root, "map", &o.map, [](const ConfigNode& n, DenseMapOptions* m) {
     n.ExpectKeys({"voxel_size", "min_depth", "max_depth", "pixel_stride", "max_edge_step", "grid_resolution",
-                  "obstacle_min_height", "obstacle_max_height", "grid_margin"});
+                  "obstacle_min_height", "obstacle_max_height", "grid_margin", "max_build_points"});
     Read(n, "voxel_size", &m->voxel_size);
     Read(n, "min_depth", &m->min_depth);
     Read(n, "max_depth", &m->max_depth);
@@ -271,6 +272,7 @@ SlamOptions ParseSlamOptions(const ConfigNode& root) {
     Read(n, "obstacle_min_height", &m->obstacle_min_height);
     Read(n, "obstacle_max_height", &m->obstacle_max_height);
     Read(n, "grid_margin", &m->grid_margin);
+    Read(n, "max_build_points", &m->max_build_points);
   });
   return o;
 }

@@ -323,6 +323,35 @@ TEST(DenseMapTest, BuildsAreDeterministicAndIndependentOfInsertionOrder) {
   EXPECT_EQ(backward.BuildGrid(sequence.T_world_keyframe, 0.0), grid);
 }
 
+TEST(DenseMapTest, BuildsInBoundedPiecesGiveTheSameBytes) {
+  const CameraModel camera = TestCamera();
+  const Sequence sequence = WavySequence(camera);
+  auto build = [&](int max_build_points) {
+    DenseMapOptions options;
+    options.pixel_stride = 1;
+    options.max_build_points = max_build_points;
+    DenseMap map(options);
+    for (int id : sequence.ids) map.AddKeyframe(id, sequence.depth.at(id), PixelColors(camera), camera);
+    return map.BuildCloud(sequence.T_world_keyframe);
+  };
+  const PlyData whole = build(DenseMapOptions{}.max_build_points);
+  ASSERT_GT(whole.positions.size(), 1000u);
+  // A third of the points at a time, and one bucket at a time (a limit below
+  // any bucket's size).
+  for (int limit : {static_cast<int>(whole.positions.size() / 3), 1}) {
+    const PlyData pieces = build(limit);
+    ASSERT_EQ(pieces.positions.size(), whole.positions.size()) << limit;
+    EXPECT_EQ(std::memcmp(pieces.positions.data(), whole.positions.data(),
+                          whole.positions.size() * sizeof(whole.positions[0])),
+              0)
+        << limit;
+    EXPECT_EQ(
+        std::memcmp(pieces.colors.data(), whole.colors.data(), whole.colors.size() * sizeof(whole.colors[0])),
+        0)
+        << limit;
+  }
+}
+
 // The state of the cell containing world (x, y).
 int8_t CellAt(const OccupancyGrid& grid, double x, double y) {
   int cx = 0, cy = 0;
@@ -436,6 +465,7 @@ TEST(DenseMapTest, OptionsRejectEachBadField) {
       {"max_depth", [](DenseMapOptions* o) { o->max_depth = o->min_depth; }},
       {"max_depth", [](DenseMapOptions* o) { o->max_depth = INFINITY; }},
       {"pixel_stride", [](DenseMapOptions* o) { o->pixel_stride = 0; }},
+      {"max_build_points", [](DenseMapOptions* o) { o->max_build_points = 0; }},
       {"grid_resolution", [](DenseMapOptions* o) { o->grid_resolution = -0.05; }},
       {"obstacle_min_height", [](DenseMapOptions* o) { o->obstacle_min_height = NAN; }},
       {"obstacle_max_height", [](DenseMapOptions* o) { o->obstacle_max_height = o->obstacle_min_height; }},

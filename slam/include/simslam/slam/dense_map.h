@@ -32,6 +32,10 @@ struct DenseMapOptions {
   double obstacle_min_height = 0.10;
   double obstacle_max_height = 1.50;
   double grid_margin = 0.5;  // m of unknown border around the observed area
+  // Points voxel-sorted at a time when the cloud is built (24 bytes each,
+  // 48 MB at the default): bounds the build's memory on a long run, not its
+  // result, which is the same bytes for any value.
+  int max_build_points = 1 << 21;
 
   bool IsValid(std::string* why) const;
 };
